@@ -1,0 +1,5 @@
+"""``python -m cellact``: the same as the ``cellact`` command."""
+
+from cellact.cli import main
+
+main()

@@ -1,0 +1,115 @@
+"""The ``cellact`` command line: a thin layer over the library (it computes no physics)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from cellact.cli.common import (
+    err,
+    out,
+    print_json,
+    print_table,
+    read_design,
+    user_errors,
+    warn,
+)
+from cellact.report.jsonify import design_si, statics_json
+from cellact.report.tables import design_tables, paper_statics_table, statics_tables
+from cellact.statics.performance import analyze_statics
+
+__all__ = ["app"]
+
+app = typer.Typer(
+    name="cellact",
+    help="Design and dynamic analysis of cellular PZT muscle actuators.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+FileArg = Annotated[
+    str | None,
+    typer.Argument(help="Design file (TOML), or a built-in design's name. "
+                        "Default: the paper's prototype.", show_default=False),
+]
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option("--set", metavar="KEY=VALUE",
+                 help='Override a design value, e.g. --set chain.units=3 '
+                      '--set layer2.theta0="6 deg". Repeatable.'),
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON in SI units.")]
+
+
+@app.command()
+@user_errors
+def validate(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False) -> None:
+    """Check a design file and print the resolved design."""
+    design = read_design(file, set_)
+    result = analyze_statics(design)
+    if json:
+        print_json({**design_si(design), "warnings": list(result.warnings)})
+    else:
+        out.print(f"[bold]{design.name}[/bold]: valid; {design.depth} layer(s), "
+                  f"{design.chain.units} unit(s) in the chain")
+        for table in design_tables(design):
+            print_table(table)
+    warn(result.warnings)
+
+
+@app.command()
+@user_errors
+def statics(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
+            voltage: Annotated[str | None, typer.Option(
+                help='Drive voltage, e.g. "100 V" (default: the stack\'s maximum).')] = None,
+            ) -> None:
+    """Stroke, blocked force, stiffness, stress and energy density through the layers."""
+    from cellact.units import parse_quantity
+
+    design = read_design(file, set_)
+    volts = None if voltage is None else _voltage(parse_quantity(voltage, "voltage", "--voltage"),
+                                                 design.stack.max_voltage)
+    result = analyze_statics(design, volts)
+    if json:
+        print_json(statics_json(result))
+    else:
+        for table in [*statics_tables(result), paper_statics_table(design, result)]:
+            print_table(table)
+    warn(result.warnings)
+
+
+def _voltage(volts: float, v_max: float) -> float:
+    from cellact.errors import DesignError
+
+    if not 0 <= volts <= v_max:
+        raise DesignError(f"--voltage = {volts:g} V: expected a voltage from 0 V to the stack's "
+                          f"maximum of {v_max:g} V")
+    return volts
+
+
+@app.command()
+@user_errors
+def report(file: FileArg = None, set_: SetOpt = None,
+           output: Annotated[Path, typer.Option("-o", "--output",
+                                                help="Folder to write the report into.")] = Path(
+               "report"),
+           ) -> None:
+    """Write the HTML report, its figures (PNG and SVG) and summary.json."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from cellact.report.builder import write_report
+
+    design = read_design(file, set_)
+    source = None if file is None or not Path(file).exists() else Path(file)
+    with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
+                  console=err, transient=True) as progress:
+        task = progress.add_task("report", total=None)
+
+        def step(name: str, done: int, total: int) -> None:
+            progress.update(task, description=f"report: {name}", completed=done, total=total)
+
+        written = write_report(design, output, source=source, progress=step)
+    out.print(f"report written to {written / 'index.html'}")

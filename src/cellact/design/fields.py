@@ -1,0 +1,128 @@
+"""Field metadata for design objects: one description drives checking, reading and writing.
+
+Each design dataclass declares its fields with :func:`quantity`, :func:`count`,
+:func:`choice` or :func:`part`. The metadata says what kind of physical quantity
+a field is, the paper's symbol, and the range it must lie in. :func:`check_fields`
+validates an object against it; :mod:`cellact.design.file` reads and writes
+TOML from it. A new field is one line in its class.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from cellact.errors import DesignError
+from cellact.units import KINDS, format_quantity
+
+__all__ = ["Spec", "quantity", "count", "choice", "part", "specs", "check_fields"]
+
+_RANGES = {
+    "positive": "greater than zero",
+    "nonnegative": "zero or more",
+    "acute": "in (0 deg, 90 deg)",
+}
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What a design field holds.
+
+    Parameters
+    ----------
+    doc : str
+        One line for the file format documentation.
+    kind : str or None
+        A key of :data:`cellact.units.KINDS` for a physical quantity; ``None``
+        for counts, choices and nested parts.
+    symbol : str
+        The paper's symbol, if it has one.
+    check : str or None
+        ``"positive"``, ``"nonnegative"``, ``"acute"`` or ``None``.
+    role : str
+        ``"quantity"``, ``"count"``, ``"choice"`` or ``"part"``.
+    choices : tuple of str
+        The allowed words of a choice.
+    """
+
+    doc: str
+    kind: str | None = None
+    symbol: str = ""
+    check: str | None = "positive"
+    role: str = "quantity"
+    choices: tuple[str, ...] = ()
+
+
+def quantity(kind: str, doc: str, symbol: str = "", *, check: str | None = "positive",
+             default: Any = dataclasses.MISSING) -> Any:
+    """A physical quantity stored as an SI float."""
+    if kind not in KINDS:
+        raise KeyError(kind)
+    return dataclasses.field(default=default,
+                             metadata={"spec": Spec(doc, kind, symbol, check, "quantity")})
+
+
+def count(doc: str, symbol: str = "", *, default: Any = dataclasses.MISSING) -> Any:
+    """A positive whole number (units in series, in parallel, in the chain)."""
+    return dataclasses.field(default=default,
+                             metadata={"spec": Spec(doc, None, symbol, "positive", "count")})
+
+
+def choice(doc: str, choices: tuple[str, ...], *, default: Any = dataclasses.MISSING) -> Any:
+    """One word from a fixed list."""
+    return dataclasses.field(default=default,
+                             metadata={"spec": Spec(doc, None, "", None, "choice", choices)})
+
+
+def part(doc: str, *, default: Any = dataclasses.MISSING) -> Any:
+    """A nested design object (a sub-table in the file)."""
+    return dataclasses.field(default=default,
+                             metadata={"spec": Spec(doc, None, "", None, "part")})
+
+
+def specs(cls: type) -> dict[str, Spec]:
+    """The field specs of a design class, in declaration order."""
+    return {f.name: f.metadata["spec"] for f in dataclasses.fields(cls) if "spec" in f.metadata}
+
+
+def check_fields(obj: object) -> None:
+    """Validate every field of ``obj`` against its spec.
+
+    Raises
+    ------
+    DesignError
+        Naming the field, its value and the range expected, e.g.
+        ``"theta0 = 95 deg: expected an angle in (0 deg, 90 deg)"``.
+    """
+    for name, spec in specs(type(obj)).items():
+        value = getattr(obj, name)
+        if value is None:
+            continue
+        if spec.role == "count":
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise DesignError(f"{name} = {value!r}: expected a positive whole number")
+        elif spec.role == "choice":
+            if value not in spec.choices:
+                raise DesignError(
+                    f"{name} = {value!r}: expected one of {', '.join(map(repr, spec.choices))}"
+                )
+        elif spec.role == "quantity":
+            _check_quantity(name, spec, value)
+
+
+def _check_quantity(name: str, spec: Spec, value: Any) -> None:
+    assert spec.kind is not None
+    kind = KINDS[spec.kind]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise DesignError(f"{name} = {value!r}: expected {kind.name} as a finite number in SI")
+    shown = format_quantity(float(value), spec.kind, digits=6)
+    ok = {
+        "positive": value > 0,
+        "nonnegative": value >= 0,
+        "acute": 0 < value < math.pi / 2,
+        None: True,
+    }[spec.check]
+    if not ok:
+        raise DesignError(f"{name} = {shown}: expected {kind.name} {_RANGES[spec.check]}")

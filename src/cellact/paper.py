@@ -1,0 +1,39 @@
+"""Values the paper (and the papers it builds on) states, with where each is stated.
+
+These are reference values for comparison tables only; no model reads them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["PaperValue", "PROTOTYPE_STATICS"]
+
+
+@dataclass(frozen=True)
+class PaperValue:
+    """A printed value: what it is, its SI value, its kind (for units), and its source."""
+
+    key: str
+    label: str
+    value: float
+    kind: str
+    source: str
+
+
+#: Static figures of the prototype of Sec. IV-A and its family.
+PROTOTYPE_STATICS: tuple[PaperValue, ...] = (
+    PaperValue("input_stroke", "first-layer stroke into the rhombus (6 x 80 µm)", 480e-6,
+               "small_length", "Sec. IV-A"),
+    PaperValue("free_displacement_designed", "free displacement, designed", 3.08e-3, "length",
+               "Sec. IV-A"),
+    PaperValue("free_displacement_measured", "free displacement, measured", 2.49e-3, "length",
+               "Sec. IV-A"),
+    PaperValue("strain_designed", "effective strain, designed", 0.237, "fraction", "Sec. IV-A"),
+    PaperValue("strain_measured", "effective strain, measured", 0.20, "fraction", "Sec. IV-A"),
+    PaperValue("blocked_force", "blocking force (nested prototype)", 1.7, "force",
+               "Ueda, Secord, Asada, IEEE/ASME TMech 2010"),
+    PaperValue("mass", "mass (nested prototype)", 15e-3, "mass",
+               "Ueda, Secord, Asada, IEEE/ASME TMech 2010"),
+    PaperValue("length", "body length along the output axis", 13e-3, "length", "Sec. IV-A"),
+)

@@ -1,0 +1,1 @@
+"""Figures (matplotlib, object API: no global pyplot state)."""

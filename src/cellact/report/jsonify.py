@@ -1,0 +1,75 @@
+"""Results as JSON-ready dicts, in SI units."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+from cellact.design.chain import Design
+from cellact.design.fields import specs
+from cellact.statics.performance import StaticsResult
+
+__all__ = ["design_si", "statics_json", "plain"]
+
+
+def plain(value: Any) -> Any:
+    """Dataclasses, tuples and numpy scalars as JSON-ready values (NaN as ``None``)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _fields_si(obj: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for name, spec in specs(type(obj)).items():
+        value = getattr(obj, name)
+        if spec.role == "part":
+            out[name] = None if value is None else _fields_si(value)
+        else:
+            out[name] = value
+    return out
+
+
+def design_si(design: Design) -> dict[str, Any]:
+    """The resolved design in SI: every parameter, and the derived quantities."""
+    layers = []
+    for k, layer in enumerate(design.layers):
+        entry = {"index": k + 1, "kind": layer.kind, **_fields_si(layer)}
+        derived: dict[str, Any] = {"unit_mass": design.unit_masses[k]}
+        if layer.kind == "rhombus":
+            derived |= {"k_a": layer.k_a, "k_c": layer.k_c, "strain_gain": layer.strain_gain,
+                        "displacement_gain": layer.displacement_gain,
+                        "aspect_ratio": layer.aspect_ratio,
+                        "suspended_mass": design.suspended_masses[k]}
+        else:
+            derived |= {"stiffness": layer.stiffness}
+        entry["derived"] = derived
+        layers.append(entry)
+    stack = {**_fields_si(design.stack),
+             "derived": {"stiffness": design.stack.stiffness,
+                         "displacement_per_volt": design.stack.displacement_per_volt}}
+    return {
+        "units": "SI",
+        "name": design.name,
+        "description": design.description,
+        "stack": stack,
+        "layers": layers,
+        "chain": _fields_si(design.chain),
+        "mass": design.mass,
+    }
+
+
+def statics_json(result: StaticsResult) -> dict[str, Any]:
+    """The statics result in SI (m, N, N/m, fractions, J, Pa)."""
+    out = plain(result)
+    out["units"] = "SI"
+    return out

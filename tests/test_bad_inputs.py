@@ -1,0 +1,161 @@
+"""Bad input through the command line: one line on stderr, exit status 2, no traceback."""
+
+from __future__ import annotations
+
+import pytest
+
+from cellact import designs
+
+PROTOTYPE = designs.path("paper_prototype").read_text()
+
+
+def _without(key: str, text: str = PROTOTYPE) -> str:
+    return "\n".join(line for line in text.splitlines() if not line.startswith(f"{key} ="))
+
+
+# (id, file text or None for the built-in prototype, extra CLI args, expected message)
+CASES = [
+    ("wrong dimension", None, ["--set", 'layer2.k_x="12 N"'],
+     "layer2.k_x = 12 N: expected a stiffness ([force]/[length])"),
+    ("theta0 above 90", None, ["--set", "layer2.theta0=95 deg"],
+     "layer2.theta0 = 95 deg: expected an angle in (0 deg, 90 deg)"),
+    ("theta0 zero", None, ["--set", "layer2.theta0=0 deg"],
+     "layer2.theta0 = 0 deg: expected an angle in (0 deg, 90 deg)"),
+    ("theta0 negative", None, ["--set", "layer2.theta0=-8 deg"],
+     "layer2.theta0 = -8 deg: expected an angle in (0 deg, 90 deg)"),
+    ("unit missing", None, ["--set", 'layer2.theta0="8"'],
+     "layer2.theta0 = 8: the unit is missing; expected an angle"),
+    ("bare number", None, ["--set", "layer2.theta0=8"],
+     "layer2.theta0 = 8: expected an angle with its unit, as a string"),
+    ("negative mass", None, ["--set", "layer2.oblique_link_mass=-0.345 g"],
+     "layer2.oblique_link_mass = -0.345 g: expected a mass greater than zero"),
+    ("zero mass", None, ["--set", "layer1.mass=0 g"],
+     "layer1.mass = 0 g: expected a mass greater than zero"),
+    ("zero length", None, ["--set", "layer2.body_length=0 mm"],
+     "layer2.body_length = 0 mm: expected a length greater than zero"),
+    ("negative inertia", None, ["--set", "layer2.oblique_link_inertia=-1 g*mm^2"],
+     "layer2.oblique_link_inertia = -1 g·mm²: expected a moment of inertia zero or more"),
+    ("thick flexure", None, ["--set", "layer2.flexure.thickness=4 mm"],
+     "layer2.flexure.thickness = 4 mm: expected less than the flexure length (3.51 mm)"),
+    ("flexure as thick as long", None, ["--set", "layer2.flexure.thickness=3.51 mm"],
+     "layer2.flexure.thickness = 3.51 mm: expected less than the flexure length"),
+    ("zero count", None, ["--set", "layer2.units_in_series=0"],
+     "layer2.units_in_series = 0: expected a positive whole number"),
+    ("fractional count", None, ["--set", "layer2.units_in_series=2.5"],
+     "layer2.units_in_series = 2.5: expected a positive whole number"),
+    ("count as string", None, ["--set", 'layer2.units_in_series="6"'],
+     "layer2.units_in_series = '6': expected a positive whole number"),
+    ("negative chain", None, ["--set", "chain.units=-1"],
+     "chain.units = -1: expected a positive whole number"),
+    ("boolean chain", None, ["--set", "chain.units=true"],
+     "chain.units = True: expected a positive whole number"),
+    ("unknown key", None, ["--set", "layer2.thetta0=8 deg"],
+     "layer2.thetta0: unknown key; did you mean 'theta0'?"),
+    ("unknown table", None, ["--set", "layr2.theta0=8 deg"],
+     "layr2: unknown key; did you mean 'layer2'?"),
+    ("unknown flexure key", None, ["--set", "layer2.flexure.thicknes=1 mm"],
+     "layer2.flexure.thicknes: unknown key; did you mean 'thickness'?"),
+    ("missing key", _without("theta0"), [], "layer2.theta0: missing"),
+    ("missing stack", PROTOTYPE.replace("[stack]", "[stak]"), [],
+     "stak: unknown key; did you mean 'stack'?"),
+    ("layer gap", PROTOTYPE.replace("[layer2]", "[layer3]").replace("[layer2.", "[layer3."), [],
+     "layer2: missing; layers are numbered from 1 without gaps"),
+    ("malformed toml", PROTOTYPE.replace('theta0 = "8 deg"', "theta0 = 8 deg"), [],
+     "not valid TOML: "),
+    ("bad layer kind", None, ["--set", "layer2.kind=triangle"],
+     "layer2.kind = 'triangle': expected 'rhombus' or 'lumped'"),
+    ("rhombus keys in a lumped layer", None, ["--set", "layer2.kind=lumped"],
+     "layer2.units_in_series: unknown key"),
+    ("both stack forms", None, ["--set", "stack.stiffness=38 N/um"],
+     "stack.blocked_force: give either blocked_force or stiffness, not both"),
+    ("wrong modulus dimension", None, ["--set", "layer2.flexure.modulus=110 GPa/m"],
+     "layer2.flexure.modulus = 110 GPa/m: expected an elastic modulus ([pressure])"),
+    ("yield as force", None, ["--set", "layer2.flexure.yield_strength=400 N"],
+     "layer2.flexure.yield_strength = 400 N: expected a stress ([pressure])"),
+    ("inertia without area", None, ["--set", "layer2.oblique_link_inertia=4.3 kg*m"],
+     "layer2.oblique_link_inertia = 4.3 kg*m: expected a moment of inertia ([mass]*[length]^2)"),
+    ("set without equals", None, ["--set", "chain.units"],
+     "--set 'chain.units': expected KEY=VALUE"),
+    ("set through a value", None, ["--set", "layer2.theta0.x=1"],
+     "--set layer2.theta0.x: layer2.theta0 is a value, not a table"),
+    ("unknown unit", None, ["--set", "layer2.k_x=12 furlongz/mm"],
+     "layer2.k_x = '12 furlongz/mm': cannot read it as a quantity"),
+    ("bad choice", None, ["--set", "layer1.output_motion=sideways"],
+     "layer1.output_motion = 'sideways': expected one of 'contracts', 'extends'"),
+    ("load not yet", None, ["--set", "load.mass=1 g"],
+     "load: loads are not supported by this version"),
+    ("name not text", None, ["--set", "name=3"], "name = 3: expected a string"),
+    ("part not a table", None, ["--set", "layer2.flexure=5"],
+     "layer2.flexure = 5: expected a table [layer2.flexure]"),
+    ("lumped keys in a rhombus layer", None, ["--set", "layer1.kind=rhombus"],
+     "layer1.free_displacement: unknown key"),
+    ("flexure longer than link", None,
+     ["--set", "layer2.oblique_link_thickness=2 mm", "--set", "layer2.oblique_link_length=7 mm"],
+     "layer2.oblique_link_length = 7 mm: expected more than the two flexure lengths"),
+]
+
+
+@pytest.mark.parametrize(("text", "args", "message"), [c[1:] for c in CASES],
+                         ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("command", ["validate", "statics"])
+def test_bad_design_input(cli, tmp_path, command, text, args, message):
+    files = []
+    if text is not None:
+        path = tmp_path / "design.toml"
+        path.write_text(text)
+        files = [str(path)]
+    run = cli(command, *files, *args)
+    assert run.code == 2
+    assert run.stdout == ""
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1, run.stderr
+    assert lines[0].startswith("error: ")
+    assert message in lines[0]
+    assert "Traceback" not in run.stderr
+
+
+def test_malformed_toml_names_the_line(cli, tmp_path):
+    path = tmp_path / "d.toml"
+    path.write_text(PROTOTYPE.replace('theta0 = "8 deg"', "theta0 = 8 deg"))
+    line = PROTOTYPE.splitlines().index('theta0 = "8 deg"') + 1
+    run = cli("validate", str(path))
+    assert run.code == 2 and f"line {line}" in run.stderr
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda p: p / "missing.toml", "no such design file"),
+        (lambda p: p, "is a directory, expected a design file"),
+        (lambda p: (p / "bin.toml").write_bytes(b"\xff\xfe\x00\x81") and p / "bin.toml",
+         "not a text file"),
+    ],
+    ids=["missing file", "directory", "binary file"],
+)
+def test_unreadable_files(cli, tmp_path, make, message):
+    run = cli("validate", str(make(tmp_path)))
+    assert run.code == 2
+    assert message in run.stderr and len(run.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    ("voltage", "message"),
+    [("200 V", "--voltage = 200 V: expected a voltage from 0 V to the stack's maximum of 150 V"),
+     ("200 N", "--voltage = 200 N: expected a voltage ([electric potential])")],
+)
+def test_bad_voltage(cli, voltage, message):
+    run = cli("statics", "--voltage", voltage)
+    assert run.code == 2 and message in run.stderr
+
+
+def test_suspended_mass_cannot_be_derived(tmp_path, cli):
+    text = designs.path("three_layer").read_text().replace('mass = "1.9 g"\n', "")
+    path = tmp_path / "d.toml"
+    path.write_text(text)
+    run = cli("validate", str(path))
+    assert run.code == 2
+    assert "layer1.suspended_mass: missing; give it, or give stack.mass" in run.stderr
+
+
+def test_case_table_is_large():
+    assert len(CASES) >= 30
