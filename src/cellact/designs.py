@@ -1,4 +1,4 @@
-"""Built-in designs, shipped as TOML files in ``cellact/examples`` (``examples/`` in the repository).
+"""Built-in designs: TOML files in ``cellact/examples`` (``examples/`` in the repository).
 
 >>> from cellact import designs
 >>> designs.paper_prototype().layers[1].units_in_series

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cache
+from typing import Any
 
 import pint
 
@@ -67,7 +68,7 @@ KINDS: dict[str, Kind] = {
 
 @cache
 def _registry() -> pint.UnitRegistry:
-    ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    ureg: pint.UnitRegistry = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
     ureg.define("micron = micrometer = µm")
     return ureg
 
@@ -111,7 +112,7 @@ def parse_quantity(raw: object, kind: str, field: str) -> float:
         )
     ureg = _registry()
     try:
-        q = ureg.Quantity(raw.strip())
+        q: Any = ureg.Quantity(raw.strip())
     except (pint.PintError, ValueError, TypeError, AttributeError, SyntaxError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise DesignError(
@@ -163,7 +164,8 @@ def to_display(value: float, kind: str, unit: str | None = None) -> float:
     return value / _factor(unit or k.display, k.si)
 
 
-def format_quantity(value: float | None, kind: str, digits: int = 4, unit: str | None = None) -> str:
+def format_quantity(value: float | None, kind: str, digits: int = 4,
+                    unit: str | None = None) -> str:
     """Format an SI value in the unit people read, e.g. ``'12 N/mm'``."""
     if value is None:
         return "—"

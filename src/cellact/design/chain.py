@@ -74,7 +74,9 @@ class Design:
             if isinstance(layer, LumpedUnit):
                 masses.append(layer.mass)
             else:
-                masses.append(layer.frame_mass + self.suspended_masses[k])
+                m_p = self.suspended_masses[k]
+                assert m_p is not None
+                masses.append(layer.frame_mass + m_p)
         return tuple(masses)
 
     @property

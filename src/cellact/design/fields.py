@@ -125,4 +125,5 @@ def _check_quantity(name: str, spec: Spec, value: Any) -> None:
         None: True,
     }[spec.check]
     if not ok:
+        assert spec.check is not None
         raise DesignError(f"{name} = {shown}: expected {kind.name} {_RANGES[spec.check]}")

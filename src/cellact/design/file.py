@@ -78,7 +78,8 @@ def loads_design(text: str, source: str = "<string>",
     return design_from_table(apply_overrides(table, overrides))
 
 
-def apply_overrides(table: dict[str, Any], overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
+def apply_overrides(table: dict[str, Any],
+                    overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
     """Return a copy of a parsed design table with ``KEY=VALUE`` overrides applied.
 
     ``KEY`` is a dotted path (``layer2.theta0``, ``chain.units``). ``VALUE`` is read

@@ -24,7 +24,6 @@ from matplotlib.figure import Figure
 from cellact import __version__
 from cellact.design.chain import Design
 from cellact.errors import DesignFileError
-from cellact.report.jsonify import design_si
 from cellact.report.tables import Table
 from cellact.statics.performance import StaticsResult, analyze_statics
 
@@ -159,7 +158,6 @@ def write_report(design: Design, output: str | Path, *, source: Path | None = No
         (tmp / "index.html").write_text(_render(design, sections, plots_html), encoding="utf-8")
         summary = {
             "cellact_version": __version__,
-            "design": design_si(design),
             "sections": [s.key for s in sections],
             "figures": listing,
             **{s.key: s.summary for s in sections if s.summary},

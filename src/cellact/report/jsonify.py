@@ -8,6 +8,7 @@ from typing import Any
 
 from cellact.design.chain import Design
 from cellact.design.fields import specs
+from cellact.design.rhombus import RhombusLayer
 from cellact.statics.performance import StaticsResult
 
 __all__ = ["design_si", "statics_json", "plain"]
@@ -45,7 +46,7 @@ def design_si(design: Design) -> dict[str, Any]:
     for k, layer in enumerate(design.layers):
         entry = {"index": k + 1, "kind": layer.kind, **_fields_si(layer)}
         derived: dict[str, Any] = {"unit_mass": design.unit_masses[k]}
-        if layer.kind == "rhombus":
+        if isinstance(layer, RhombusLayer):
             derived |= {"k_a": layer.k_a, "k_c": layer.k_c, "strain_gain": layer.strain_gain,
                         "displacement_gain": layer.displacement_gain,
                         "aspect_ratio": layer.aspect_ratio,

@@ -8,6 +8,7 @@ from typing import Any
 
 from cellact.design.chain import Design
 from cellact.design.fields import specs
+from cellact.design.rhombus import RhombusLayer
 from cellact.paper import PROTOTYPE_STATICS
 from cellact.statics.performance import MUSCLE, StaticsResult
 from cellact.units import format_quantity
@@ -48,7 +49,7 @@ def _rows(obj: Any, prefix: str) -> list[tuple[str, ...]]:
             continue
         if value is None:
             continue
-        text = (show(value, spec.kind, 6) if spec.role == "quantity" else str(value))
+        text = show(value, spec.kind, 6) if spec.kind is not None else str(value)
         rows.append((f"{prefix}{name}", spec.symbol, text, spec.doc))
     for name, value in parts:
         rows += _rows(value, f"{prefix}{name}.")
@@ -66,8 +67,9 @@ def design_tables(design: Design) -> list[Table]:
          "N_film d33 = free displacement / V_max"),
     ]))]
     for k, layer in enumerate(design.layers, start=1):
-        rows = [(f"layer{k}.kind", "", layer.kind, "rhombus or lumped")] + _rows(layer, f"layer{k}.")
-        if layer.kind == "rhombus":
+        rows = [(f"layer{k}.kind", "", layer.kind, "rhombus or lumped"),
+                *_rows(layer, f"layer{k}.")]
+        if isinstance(layer, RhombusLayer):
             rows += [
                 ("apex hinge stiffness (derived)", "k_a", show(layer.k_a, "torsional_stiffness"),
                  "E b t_f³ / (12 L_f), eq. (2)"),
@@ -135,13 +137,13 @@ def statics_tables(result: StaticsResult) -> list[Table]:
             ("PZT strain", show(result.pzt_strain, "fraction"), "free, at this voltage"),
         ),
     )
-    lo, hi = MUSCLE["energy_density"]
-    slo, shi = MUSCLE["stress"]
+    lo, hi = MUSCLE.energy_density
+    slo, shi = MUSCLE.stress
     energy = Table(
         "Work and energy density next to skeletal muscle", ("quantity", "this actuator", "muscle"),
         (
             ("effective strain", show(result.effective_strain, "fraction"),
-             show(MUSCLE["strain"], "fraction")),
+             show(MUSCLE.strain, "fraction")),
             ("blocked stress", show(result.blocked_stress, "stress"),
              f"{show(slo, 'stress', 2)} – {show(shi, 'stress', 2)}"),
             ("work per stroke ½ F_b δ", show(result.work_per_stroke, "energy"), ""),

@@ -79,7 +79,7 @@ def hinge_rotation_stiffness(layer: RhombusLayer) -> float:
 
 
 def link_axial_stiffness(layer: RhombusLayer) -> float:
-    r"""Axial stiffness :math:`k_{ax}` of one oblique link: its two hinges and rigid section in series.
+    r"""Axial stiffness :math:`k_{ax}` of an oblique link: hinges and rigid section in series.
 
     The rigid section counts only when ``oblique_link_thickness`` is given; it has
     length :math:`l_1 - L_{f,a} - L_{f,c}`, the flexure width as depth and the

@@ -48,9 +48,17 @@ __all__ = [
     "MUSCLE",
 ]
 
-#: Skeletal muscle, for comparison (the paper's Sec. I and the issue's brief):
-#: strain (fraction), stress range (Pa) and work density range (J/m^3).
-MUSCLE = {"strain": 0.20, "stress": (0.1e6, 0.35e6), "energy_density": (8e3, 40e3)}
+@dataclass(frozen=True)
+class Muscle:
+    """Skeletal muscle, for comparison: strain (fraction), stress and work density ranges (SI)."""
+
+    strain: float = 0.20
+    stress: tuple[float, float] = (0.1e6, 0.35e6)
+    energy_density: tuple[float, float] = (8e3, 40e3)
+
+
+#: Skeletal muscle's figures (the paper's Sec. I; I. W. Hunter and S. Lafontaine, 1992).
+MUSCLE = Muscle()
 
 PREDICTIONS = ("ideal", "kinematic", "compliant", "compliant_linear")
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import html
 
 from cellact.report.builder import Context, Section
+from cellact.report.jsonify import design_si
 from cellact.report.tables import design_tables
 
 TITLE = "Design"
@@ -22,5 +23,5 @@ def build(context: Context) -> Section:
     for message in context.statics.warnings:
         section.blocks.append(f"<p class='warn'>warning: {html.escape(message)}</p>")
     section.blocks += design_tables(design)
-    section.summary = {"warnings": list(context.statics.warnings)}
+    section.summary = {**design_si(design), "warnings": list(context.statics.warnings)}
     return section
