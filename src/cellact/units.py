@@ -63,6 +63,13 @@ KINDS: dict[str, Kind] = {
     "specific_energy": Kind("an energy per mass", "[energy]/[mass]", "J/kg", "J/kg"),
     "volume": Kind("a volume", "[volume]", "m^3", "mm^3"),
     "frequency": Kind("a frequency", "[frequency]", "Hz", "Hz"),
+    "time": Kind("a time", "[time]", "s", "s"),
+    "rate": Kind("a rate", "1/[time]", "1/s", "1/s"),
+    "damping": Kind("a viscous damping", "[force]*[time]/[length]", "N*s/m", "N*s/m"),
+    "rotational_damping": Kind("a rotational damping", "[force]*[length]*[time]/[angle]",
+                               "N*m*s/rad", "N*mm*s/rad"),
+    "displacement_per_volt": Kind("a displacement per volt", "[length]/[voltage]", "m/V",
+                                  "nm/V"),
 }
 
 
@@ -150,6 +157,10 @@ def _example(kind: str) -> str:
         "voltage": "150 V",
         "piezo_coefficient": "650 pm/V",
         "force_per_volt": "0.062 N/V",
+        "time": "1e-5 s",
+        "rate": "2 1/s",
+        "damping": "0.5 N*s/m",
+        "rotational_damping": "0.01 N*mm*s/rad",
     }.get(kind, "1 " + KINDS[kind].si)
 
 

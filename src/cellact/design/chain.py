@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from cellact.design.drive import Damping, Drive
 from cellact.design.fields import check_fields, count
 from cellact.design.lumped import LumpedUnit
 from cellact.design.rhombus import RhombusLayer
@@ -39,6 +40,8 @@ class Design:
     stack: PZTStack
     layers: tuple[Layer, ...]
     chain: Chain = field(default_factory=Chain)
+    drive: Drive = field(default_factory=Drive)
+    damping: Damping = field(default_factory=Damping)
     description: str = ""
     loads: tuple[object, ...] = ()
 

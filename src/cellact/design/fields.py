@@ -17,7 +17,7 @@ from typing import Any
 from cellact.errors import DesignError
 from cellact.units import KINDS, format_quantity
 
-__all__ = ["Spec", "quantity", "count", "choice", "part", "specs", "check_fields"]
+__all__ = ["Spec", "quantity", "count", "choice", "number", "part", "specs", "check_fields"]
 
 _RANGES = {
     "positive": "greater than zero",
@@ -76,6 +76,13 @@ def choice(doc: str, choices: tuple[str, ...], *, default: Any = dataclasses.MIS
                              metadata={"spec": Spec(doc, None, "", None, "choice", choices)})
 
 
+def number(doc: str, symbol: str = "", *, check: str | None = "nonnegative",
+           default: Any = dataclasses.MISSING) -> Any:
+    """A dimensionless number (a damping ratio), written without a unit."""
+    return dataclasses.field(default=default,
+                             metadata={"spec": Spec(doc, None, symbol, check, "number")})
+
+
 def part(doc: str, *, default: Any = dataclasses.MISSING) -> Any:
     """A nested design object (a sub-table in the file)."""
     return dataclasses.field(default=default,
@@ -110,6 +117,17 @@ def check_fields(obj: object) -> None:
                 )
         elif spec.role == "quantity":
             _check_quantity(name, spec, value)
+        elif spec.role == "number":
+            _check_number(name, spec, value)
+
+
+def _check_number(name: str, spec: Spec, value: Any) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise DesignError(f"{name} = {value!r}: expected a number without a unit")
+    ok = {"positive": value > 0, "nonnegative": value >= 0, None: True}[spec.check]
+    if not ok:
+        assert spec.check is not None
+        raise DesignError(f"{name} = {value!r}: expected a number {_RANGES[spec.check]}")
 
 
 def _check_quantity(name: str, spec: Spec, value: Any) -> None:

@@ -8,6 +8,7 @@ key path (``layer2.theta0``) that ``--set`` overrides use too.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import re
 import tomllib
@@ -17,6 +18,7 @@ from typing import Any
 import tomli_w
 
 from cellact.design.chain import Chain, Design, Layer
+from cellact.design.drive import Damping, Drive
 from cellact.design.fields import Spec, specs
 from cellact.design.flexure import FlexureHinge
 from cellact.design.lumped import LumpedUnit
@@ -37,7 +39,9 @@ __all__ = [
 
 _LAYER_KEY = re.compile(r"^layer([1-9][0-9]*)$")
 _LAYER_KINDS: dict[str, type] = {"rhombus": RhombusLayer, "lumped": LumpedUnit}
-_TOP_KEYS = ("name", "description", "stack", "chain")
+_TOP_PARTS: dict[str, type] = {"stack": PZTStack, "chain": Chain, "drive": Drive,
+                                "damping": Damping}
+_TOP_KEYS = ("name", "description", *_TOP_PARTS)
 _PART_TYPES: dict[tuple[type, str], type] = {
     (RhombusLayer, "flexure"): FlexureHinge,
     (RhombusLayer, "corner_flexure"): FlexureHinge,
@@ -139,7 +143,8 @@ def design_from_table(table: dict[str, Any]) -> Design:
             raise DesignError(f"{key} = {value!r}: expected a string")
     if "stack" not in table:
         raise DesignError("stack: missing; a design needs a [stack] table")
-    stack = _read(PZTStack, _table(table["stack"], "stack"), "stack")
+    parts = {key: _read(cls, _table(table.get(key, {}), key), key)
+             for key, cls in _TOP_PARTS.items()}
     layers: list[Layer] = []
     for n in sorted(layer_keys):
         path = f"layer{n}"
@@ -148,10 +153,8 @@ def design_from_table(table: dict[str, Any]) -> Design:
         if kind not in _LAYER_KINDS:
             raise DesignError(f"{path}.kind = {kind!r}: expected 'rhombus' or 'lumped'")
         layers.append(_read(_LAYER_KINDS[kind], sub, path))
-    chain = _read(Chain, _table(table.get("chain", {}), "chain"), "chain")
     try:
-        return Design(name=name, description=description, stack=stack, layers=tuple(layers),
-                      chain=chain)
+        return Design(name=name, description=description, layers=tuple(layers), **parts)
     except DesignError:
         raise
     except (TypeError, ValueError) as exc:  # pragma: no cover - guards the boundary
@@ -204,8 +207,6 @@ def _read(cls: type, table: dict[str, Any], path: str) -> Any:
 
 
 def _required(cls: type) -> set[str]:
-    import dataclasses
-
     return {f.name for f in dataclasses.fields(cls)
             if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING}
 
@@ -218,6 +219,10 @@ def _read_value(cls: type, name: str, spec: Spec, raw: Any, where: str) -> Any:
         if isinstance(raw, bool) or not isinstance(raw, int) or raw < 1:
             raise DesignError(f"{where} = {raw!r}: expected a positive whole number")
         return raw
+    if spec.role == "number":
+        if isinstance(raw, bool) or not isinstance(raw, (int, float)):
+            raise DesignError(f"{where} = {raw!r}: expected a number without a unit")
+        return float(raw)
     if spec.role == "choice":
         if raw not in spec.choices:
             raise DesignError(f"{where} = {raw!r}: expected one of "
@@ -235,16 +240,19 @@ def design_to_table(design: Design) -> dict[str, Any]:
     table["stack"] = _write(design.stack)
     for k, layer in enumerate(design.layers, start=1):
         table[f"layer{k}"] = {"kind": layer.kind, **_write(layer)}
-    table["chain"] = _write(design.chain)
+    for key in ("chain", "drive", "damping"):
+        table[key] = _write(getattr(design, key))
     return table
 
 
 def _write(obj: Any) -> dict[str, Any]:
+    """The table of one design object; values equal to their default are left out."""
     out: dict[str, Any] = {}
     parts: dict[str, Any] = {}
+    defaults = {f.name: f.default for f in dataclasses.fields(obj)}
     for name, spec in specs(type(obj)).items():
         value = getattr(obj, name)
-        if value is None:
+        if value is None or value == defaults.get(name):
             continue
         if spec.role == "quantity":
             assert spec.kind is not None

@@ -1,0 +1,1 @@
+"""Analyses: each takes models and returns results; none reads files or prints."""

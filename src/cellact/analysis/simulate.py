@@ -1,0 +1,224 @@
+r"""Time simulation of the nonlinear equations of motion, beside the linear model.
+
+The nonlinear model is :meth:`cellact.dynamics.chain.ChainModel.accelerations` (exact
+trigonometry, any φ up to the links standing square), integrated in junction
+coordinates with LSODA (``scipy.integrate.odeint``). The linear model is the derived
+formulation linearised at rest, integrated the same way, so that the two differ only by
+the nonlinearity. Damping: ``viscous`` dashpots act inside the nonlinear model; the
+``modal`` and ``rayleigh`` matrices of the rest linearisation act on ż in both.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import odeint
+from scipy.sparse.linalg import spsolve
+from scipy.linalg import cholesky_banded, cho_solve_banded
+
+from cellact.analysis.signals import Signal
+from cellact.design.chain import Design
+from cellact.dynamics.chain import ChainModel
+from cellact.dynamics.formulations import chain_model, linearize
+from cellact.errors import ModelError
+
+__all__ = ["Simulation", "simulate", "energy"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Sampled responses.
+
+    Attributes
+    ----------
+    time, voltage : ndarray, (nsamples,)
+    nonlinear, linear : dict of name -> ndarray (nsamples,)
+        Outputs (``output`` is Δr4 at the top, m; ``phi_I`` rad; ``y_pI`` m;
+        ``stroke_I`` m). ``linear`` is empty when not asked for.
+    states : ndarray, (nsamples, 4N)
+        Nonlinear state [z, ż] in junction coordinates.
+    """
+
+    time: Array
+    voltage: Array
+    nonlinear: dict[str, Array]
+    linear: dict[str, Array]
+    states: Array
+    signal: str
+    units: int
+    attrs: dict[str, object] = field(default_factory=dict)
+
+    def to_dataset(self):  # noqa: ANN201
+        """The simulation as an ``xarray.Dataset`` with units in the attributes."""
+        import xarray as xr
+
+        data = {"voltage": ("time", self.voltage, {"units": "V"})}
+        for label, series in (("nonlinear", self.nonlinear), ("linear", self.linear)):
+            for name, values in series.items():
+                unit = "rad" if name.startswith("phi") else "m"
+                data[f"{name}_{label}"] = ("time", values, {"units": unit,
+                                                            "model": label})
+        return xr.Dataset(data, coords={"time": ("time", self.time, {"units": "s"})},
+                          attrs={k: str(v) for k, v in self.attrs.items()})
+
+
+def _outputs(model: ChainModel, z: Array, names: Sequence[str]) -> dict[str, Array]:
+    """Output time series from junction states z, (nsamples, 2N), exactly."""
+    out: dict[str, Array] = {}
+    tops = z[:, 0::2]
+    bases = np.hstack([np.zeros((len(z), 1)), tops[:, :-1]])
+    for name in names:
+        if name == "output":
+            out[name] = tops[:, -1].copy()
+        else:
+            kind, index = _split(name, model.n)
+            if kind == "stroke":
+                out[name] = tops[:, index] - bases[:, index]
+            elif kind == "y_p":
+                out[name] = z[:, 2 * index + 1].copy()
+            else:
+                arg = math.sin(model.p.theta0) + (tops[:, index] - bases[:, index]) / (
+                    2 * model.p.l1)
+                out[name] = np.arcsin(arg) - model.p.theta0
+    return out
+
+
+def _split(name: str, units: int) -> tuple[str, int]:
+    for kind in ("phi_", "y_p", "stroke_"):
+        if name.startswith(kind) and name[len(kind):].isdigit():
+            index = int(name[len(kind):])
+            if 1 <= index <= units:
+                return kind.rstrip("_"), index - 1
+    raise ModelError(f"output {name!r}: expected output, phi_I, y_pI or stroke_I with I from "
+                     f"1 to {units}")
+
+
+def energy(model: ChainModel, state: Array) -> float:
+    """T + V of a junction state [z, ż] (no sources), J."""
+    n = model.ndof
+    z, zd = state[:n], state[n:]
+    q = model.from_junctions(z)
+    qd = model.junction_map(q) @ zd
+    return model.kinetic_energy(q, qd) + model.potential_energy(q)
+
+
+def simulate(design: Design, signal: Signal, duration: float, sample_rate: float,
+             outputs: Sequence[str] = ("output",), linear: bool = True,
+             initial_state: Array | None = None, rtol: float = 1e-7,
+             progress: Callable[[float], None] | None = None) -> Simulation:
+    """Simulate the nonlinear (and linear) response to a voltage signal.
+
+    Parameters
+    ----------
+    design : Design
+    signal : Signal
+        The drive voltage.
+    duration, sample_rate : float
+        Length (s) and output sample rate (Hz).
+    outputs : sequence of str
+        Outputs to record.
+    linear : bool
+        Also simulate the linear model (rest linearisation).
+    initial_state : ndarray, optional
+        [z, ż] at t = 0 (default: rest).
+    rtol : float
+        Relative tolerance of the integrator.
+    progress : callable, optional
+        Called with the fraction done after each chunk of the run.
+    """
+    if duration <= 0 or sample_rate <= 0:
+        raise ModelError(f"duration {duration:g} s and sample rate {sample_rate:g} Hz: "
+                         "expected positive values")
+    model = chain_model(design)
+    for name in outputs:
+        if name != "output":
+            _split(name, model.n)
+    lin = linearize(design)
+    n = model.ndof
+    f_per_v = model.p.drive_sign * model.p.force_per_volt
+    c_lin = None if design.damping.model in ("viscous", "none") else lin.damping.tocsr()
+    samples = int(round(duration * sample_rate)) + 1
+    t = np.linspace(0.0, duration, samples)
+    volts = signal.voltage(t)
+    fastest = max(signal.max_frequency, 100.0)
+    hmax = 0.5 / fastest
+
+    def rhs_nonlinear(time: float, x: Array) -> Array:
+        f0 = f_per_v * float(signal.voltage(time))
+        zd = x[n:]
+        extra = None if c_lin is None else c_lin @ zd
+        return np.concatenate((zd, model.accelerations(x[:n], zd, f0, extra)))
+
+    x0 = np.zeros(2 * n) if initial_state is None else np.asarray(initial_state, float)
+    # absolute tolerances scaled to the motion: the static stroke at the largest voltage
+    static = abs(float(lin.output_vector("output") @ spsolve(lin.stiffness.tocsc(),
+                                                             lin.force_input)))
+    x_scale = max(static * abs(f_per_v) * float(np.max(np.abs(volts))), 1e-9)
+    if initial_state is not None:
+        x_scale = max(x_scale, float(np.max(np.abs(initial_state[:n]))))
+    atol_x = rtol * x_scale
+    atol = np.concatenate((np.full(n, atol_x), np.full(n, atol_x * 2 * math.pi * fastest)))
+    states = _integrate(rhs_nonlinear, x0, t, rtol, atol, hmax, progress, 0.5 if linear else 1)
+    result_lin: dict[str, Array] = {}
+    if linear:
+        from cellact.dynamics.formulations import banded_to_sparse  # noqa: F401
+
+        mass_lower = cholesky_banded(_upper_band(lin.mass), lower=False)
+        k_lin = lin.stiffness.tocsr()
+        c_all = lin.damping.tocsr()
+        b = lin.force_input
+
+        def rhs_linear(time: float, x: Array) -> Array:
+            f0 = f_per_v * float(signal.voltage(time))
+            z, zd = x[:n], x[n:]
+            force = b * f0 - k_lin @ z - c_all @ zd
+            return np.concatenate((zd, cho_solve_banded((mass_lower, False), force,
+                                                        check_finite=False)))
+
+        done = (lambda f: progress(0.5 + 0.5 * f)) if progress else None
+        lin_states = _integrate(rhs_linear, x0, t, rtol, atol, hmax, done, 1)
+        result_lin = _outputs(model, lin_states[:, :n], outputs)
+    return Simulation(
+        time=t, voltage=volts, nonlinear=_outputs(model, states[:, :n], outputs),
+        linear=result_lin, states=states, signal=signal.description, units=model.n,
+        attrs={"signal": signal.description, "damping": design.damping.model,
+               "design": design.name, "units": model.n},
+    )
+
+
+def _upper_band(m) -> Array:  # noqa: ANN001
+    coo = m.tocoo()
+    keep = coo.col >= coo.row
+    u = int(np.max(coo.col[keep] - coo.row[keep]))
+    ab = np.zeros((u + 1, m.shape[0]))
+    ab[u + coo.row[keep] - coo.col[keep], coo.col[keep]] = coo.data[keep]
+    return ab
+
+
+def _integrate(rhs: Callable[[float, Array], Array], x0: Array, t: Array, rtol: float,
+               atol: Array, hmax: float, progress: Callable[[float], None] | None,
+               share: float) -> Array:
+    chunks = np.array_split(np.arange(len(t)), min(20, max(1, len(t) // 200)))
+    out = np.empty((len(t), len(x0)))
+    out[0] = x0
+    state = x0
+    for i, idx in enumerate(chunks):
+        times = t[max(idx[0] - 1, 0): idx[-1] + 1]
+        if len(times) < 2:
+            continue
+        sol, info = odeint(rhs, state, times, tfirst=True, rtol=rtol, atol=atol, hmax=hmax,
+                           mxstep=100000, full_output=True)
+        if info["message"] != "Integration successful.":
+            raise ModelError(f"time integration failed near t = {times[-1]:.4g} s: "
+                             f"{info['message']}")
+        out[max(idx[0] - 1, 0): idx[-1] + 1] = sol
+        state = sol[-1]
+        if progress:
+            progress(share * (i + 1) / len(chunks))
+    return out
