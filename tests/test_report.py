@@ -29,18 +29,24 @@ def test_report_writes_its_files(report_dir):
     assert html.startswith("<!DOCTYPE html>") and html.rstrip().endswith("</html>")
     assert html.count("<svg") >= 2  # figures are inline: the page stands alone
     assert "src=" not in html  # nothing loaded from elsewhere
-    for name in ("rhombus_layer2", "stroke_voltage"):
+    for name in ("rhombus_layer2", "stroke_voltage", "mode_shapes", "bode", "chirp_response"):
         assert (report_dir / "figures" / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert "<svg" in (report_dir / "figures" / f"{name}.svg").read_text()
 
 
 def test_report_summary(report_dir):
     summary = json.loads((report_dir / "summary.json").read_text())
-    assert summary["sections"] == ["design", "statics"]
+    assert summary["sections"] == ["design", "statics", "modes", "frequency_response",
+                                   "chirp_response"]
     assert summary["design"]["name"] == "paper prototype"
     assert summary["statics"]["free_displacement"]["kinematic"] == pytest.approx(
         2.50764867097e-3, rel=1e-10)
-    assert {f["name"] for f in summary["figures"]} == {"rhombus_layer2", "stroke_voltage"}
+    assert {f["name"] for f in summary["figures"]} == {
+        "rhombus_layer2", "stroke_voltage", "mode_shapes", "bode", "chirp_response"}
+    assert summary["modes"]["derived"]["natural_frequencies_hz"] == pytest.approx(
+        summary["modes"]["paper"]["natural_frequencies_hz"], rel=1e-10)
+    assert summary["modes"]["paper"]["zeros_hz"] == pytest.approx([134.7345], rel=1e-5)
+    assert summary["chirp_response"]["duration_s"] == 1.0
 
 
 def test_report_has_paper_table(report_dir):

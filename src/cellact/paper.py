@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["PaperValue", "PROTOTYPE_STATICS"]
+__all__ = ["PaperValue", "PaperModes", "PROTOTYPE_STATICS", "PROTOTYPE_MODES"]
 
 
 @dataclass(frozen=True)
@@ -37,3 +37,18 @@ PROTOTYPE_STATICS: tuple[PaperValue, ...] = (
                "Ueda, Secord, Asada, IEEE/ASME TMech 2010"),
     PaperValue("length", "body length along the output axis", 13e-3, "length", "Sec. IV-A"),
 )
+
+
+@dataclass(frozen=True)
+class PaperModes:
+    """The paper's natural frequencies and zero of the prototype, Hz (Sec. IV-B)."""
+
+    theory_modes: tuple[float, float] = (49.3, 219.0)
+    theory_zero: float = 134.7
+    measured_modes: tuple[float, float] = (61.1, 303.0)
+    measured_zero: float = 84.1
+    source: str = "Sec. IV-B"
+
+
+#: Frequencies of ΔR4/F0 for the prototype.
+PROTOTYPE_MODES = PaperModes()

@@ -164,7 +164,8 @@ def _describe(shape_q: Array, stroke_gain: float, units: int) -> tuple[str, floa
         return f"{phase}; mass/output amplitude {ratio:.3g}", float(tops[-1])
     signs = np.sign(stroke[np.abs(stroke) > small])
     nodes = int(np.count_nonzero(np.diff(signs)))
-    where = "unit strokes all in phase" if nodes == 0 else f"{nodes} sign change(s) of unit stroke along the chain"
+    where = ("unit strokes all in phase" if nodes == 0
+             else f"{nodes} sign change(s) of unit stroke along the chain")
     return f"{phase}; {where}", float(tops[-1])
 
 

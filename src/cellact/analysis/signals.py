@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,7 +22,7 @@ class Signal:
     """A voltage V(t) (vectorised) with its highest frequency (for the step size)."""
 
     name: str
-    voltage: Callable[[Array], Array]
+    voltage: Callable[[Any], Any]
     max_frequency: float
     description: str
 

@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import odeint
+from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.sparse.linalg import spsolve
-from scipy.linalg import cholesky_banded, cho_solve_banded
 
 from cellact.analysis.signals import Signal
 from cellact.design.chain import Design
@@ -53,6 +53,7 @@ class Simulation:
     signal: str
     units: int
     attrs: dict[str, object] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
     def to_dataset(self):  # noqa: ANN201
         """The simulation as an ``xarray.Dataset`` with units in the attributes."""
@@ -185,11 +186,36 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
         lin_states = _integrate(rhs_linear, x0, t, rtol, atol, hmax, done, 1)
         result_lin = _outputs(model, lin_states[:, :n], outputs)
     return Simulation(
+        warnings=_warnings(design, model, t, states[:, :n]),
         time=t, voltage=volts, nonlinear=_outputs(model, states[:, :n], outputs),
         linear=result_lin, states=states, signal=signal.description, units=model.n,
         attrs={"signal": signal.description, "damping": design.damping.model,
                "design": design.name, "units": model.n},
     )
+
+
+def _warnings(design: Design, model: ChainModel, t: Array, z: Array) -> tuple[str, ...]:
+    """What the nonlinear run did that the real actuator would not survive."""
+    tops = z[:, 0::2]
+    d = tops - np.hstack([np.zeros((len(z), 1)), tops[:, :-1]])
+    sin_t = math.sin(model.p.theta0) + d / (2 * model.p.l1)
+    out = []
+    if np.min(sin_t) < 0:
+        k, unit = np.unravel_index(np.argmax(sin_t < 0), sin_t.shape)
+        out.append(f"unit {unit + 1} passed flat (theta < 0) at t = {t[k]:.4g} s: the rhombus "
+                   "snapped through, which the real flexures would not survive (too little "
+                   "damping or too strong a drive)")
+    rotation = float(np.max(np.abs(np.arcsin(np.clip(sin_t, -1, 1)) - model.p.theta0)))
+    outer = design.outermost
+    corner = getattr(outer, "corner_flexure", None)
+    for where, hinge in (("apex", getattr(outer, "apex_hinge", None)), ("corner", corner)):
+        if hinge is not None and hinge.yield_strength is not None:
+            stress = hinge.bending_stress(rotation)
+            if stress > hinge.yield_strength:
+                out.append(f"the {where} flexures turn up to {math.degrees(rotation):.3g} deg, "
+                           f"a bending stress of {stress / 1e6:.4g} MPa, over their yield "
+                           f"strength of {hinge.yield_strength / 1e6:.4g} MPa")
+    return tuple(dict.fromkeys(out))
 
 
 def _upper_band(m) -> Array:  # noqa: ANN001

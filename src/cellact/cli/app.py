@@ -113,3 +113,6 @@ def report(file: FileArg = None, set_: SetOpt = None,
 
         written = write_report(design, output, source=source, progress=step)
     out.print(f"report written to {written / 'index.html'}")
+
+
+from cellact.cli import dynamics as _dynamics  # noqa: E402,F401  (registers its commands)

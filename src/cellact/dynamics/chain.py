@@ -370,7 +370,7 @@ class _Assembly:
         weights = local[self.unit, self.al, self.be]
         ab = np.bincount(self.flat, weights, minlength=(BANDWIDTH + 1) * self.ndof)
         ab[self.top] += top_mass
-        return ab.reshape(BANDWIDTH + 1, self.ndof)
+        return ab.reshape(BANDWIDTH + 1, self.ndof).astype(float)
 
     def mass(self, j_over_a2: Array, const: Array, top_mass: float) -> Array:
         """Banded M_z from the per-unit J/a² (N,) and the constant part of EᵀBE (3, 3).
@@ -380,7 +380,7 @@ class _Assembly:
         weights = const[self.al, self.be] + _PATTERN[self.al, self.be] * j_over_a2[self.unit]
         ab = np.bincount(self.flat, weights, minlength=(BANDWIDTH + 1) * self.ndof)
         ab[self.top] += top_mass
-        return ab.reshape(BANDWIDTH + 1, self.ndof)
+        return ab.reshape(BANDWIDTH + 1, self.ndof).astype(float)
 
     def vector_from(self, f_base: Array, f_top: Array, f_y: Array) -> Array:
         """Σ Pᵀ (f_base, f_top, f_y): per-unit forces on Y_i, Y_{i+1}, y_pi, each (N,)."""
@@ -392,4 +392,5 @@ class _Assembly:
 
     def vector(self, local: Array) -> Array:
         """Σ Pᵀ local for per-unit vectors (N, 3)."""
-        return np.bincount(self.vflat, local[self.vunit, self.valpha], minlength=self.ndof)
+        return np.bincount(self.vflat, local[self.vunit, self.valpha],
+                           minlength=self.ndof).astype(float)

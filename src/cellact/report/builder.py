@@ -22,8 +22,10 @@ from typing import Any
 from matplotlib.figure import Figure
 
 from cellact import __version__
+from cellact.analysis.modes import ModesResult
 from cellact.design.chain import Design
-from cellact.errors import DesignFileError
+from cellact.dynamics.linear import LinearModel
+from cellact.errors import DesignFileError, ModelError
 from cellact.report.tables import Table
 from cellact.statics.performance import StaticsResult, analyze_statics
 
@@ -59,6 +61,27 @@ class Context:
     def statics(self) -> StaticsResult:
         """Statics at the maximum voltage."""
         return analyze_statics(self.design)
+
+    @cached_property
+    def linear_models(self) -> dict[str, LinearModel]:
+        """The linear model by each formulation that can describe the design."""
+        from cellact.dynamics.formulations import FORMULATIONS, linearize
+
+        models = {}
+        for name in FORMULATIONS:
+            try:
+                models[name] = linearize(self.design, name)
+            except ModelError:
+                continue
+        return models
+
+    @cached_property
+    def modes(self) -> dict[str, ModesResult]:
+        """Modes by each formulation (the lowest 20 for long chains)."""
+        from cellact.analysis.modes import DENSE_LIMIT, analyze_modes
+
+        return {name: analyze_modes(m, lowest=None if m.ndof <= DENSE_LIMIT else 20)
+                for name, m in self.linear_models.items()}
 
 
 def render_table(table: Table) -> str:

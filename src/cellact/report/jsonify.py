@@ -6,12 +6,13 @@ import dataclasses
 import math
 from typing import Any
 
+from cellact.analysis.modes import ModesResult
 from cellact.design.chain import Design
 from cellact.design.fields import specs
 from cellact.design.rhombus import RhombusLayer
 from cellact.statics.performance import StaticsResult
 
-__all__ = ["design_si", "statics_json", "plain"]
+__all__ = ["design_si", "statics_json", "modes_json", "plain"]
 
 
 def plain(value: Any) -> Any:
@@ -74,3 +75,21 @@ def statics_json(result: StaticsResult) -> dict[str, Any]:
     out = plain(result)
     out["units"] = "SI"
     return out
+
+
+def modes_json(result: ModesResult) -> dict[str, Any]:
+    """The modes result as JSON: frequencies ascending, zeros, shapes, in SI."""
+    return {
+        "formulation": result.formulation,
+        "convention": result.convention,
+        "units": result.units,
+        "total_modes": result.total_modes,
+        "method": result.method,
+        "natural_frequencies_hz": result.natural_frequencies_hz.tolist(),
+        "zeros_hz": result.zeros_hz.tolist(),
+        "zeros_of": result.zeros_of,
+        "modes": [{"number": m.number, "frequency_hz": m.frequency_hz,
+                   "effective_mass": plain(m.effective_mass), "description": m.description,
+                   "shape": m.shape.tolist(), "shape_coordinates": "phi_1, y_p1, ..."}
+                  for m in result.modes],
+    }

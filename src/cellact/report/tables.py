@@ -6,14 +6,16 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from cellact.analysis.modes import ModesResult
 from cellact.design.chain import Design
 from cellact.design.fields import specs
 from cellact.design.rhombus import RhombusLayer
-from cellact.paper import PROTOTYPE_STATICS
+from cellact.paper import PROTOTYPE_MODES, PROTOTYPE_STATICS
 from cellact.statics.performance import MUSCLE, StaticsResult
 from cellact.units import format_quantity
 
-__all__ = ["Table", "show", "design_tables", "statics_tables", "paper_statics_table"]
+__all__ = ["Table", "show", "design_tables", "statics_tables", "paper_statics_table",
+           "modes_table", "paper_modes_table"]
 
 
 @dataclass(frozen=True)
@@ -197,3 +199,35 @@ def paper_statics_table(design: Design, result: StaticsResult) -> Table:
                  tuple(rows),
                  note="The comparison is meaningful for the paper's prototype (the default "
                       "design) and its variants.")
+
+
+def modes_table(result: ModesResult) -> Table:
+    """Natural frequencies, effective masses and mode descriptions."""
+    rows = tuple((str(m.number), f"{m.frequency_hz:.4g} Hz",
+                  "∞" if math.isinf(m.effective_mass) else show(m.effective_mass, "mass"),
+                  m.description) for m in result.modes)
+    zeros = ", ".join(f"{z:.4g} Hz" for z in result.zeros_hz) or "none"
+    return Table(
+        f"Modes ({result.formulation} formulation, {result.units} unit(s))",
+        ("mode", "frequency", "effective mass at the output", "shape"), rows,
+        note=f"{len(result.modes)} of {result.total_modes} modes ({result.method}). "
+             f"Zeros of {result.zeros_of}: {zeros}.")
+
+
+def paper_modes_table(results: dict[str, ModesResult]) -> Table:
+    """The prototype's frequencies by each formulation next to the paper's."""
+    pm = PROTOTYPE_MODES
+    rows = []
+    labels = ("first mode", "second mode", "zero of ΔR4/F0")
+    theory = (*pm.theory_modes, pm.theory_zero)
+    measured = (*pm.measured_modes, pm.measured_zero)
+    for i, label in enumerate(labels):
+        mine = []
+        for r in results.values():
+            values = r.natural_frequencies_hz if i < 2 else r.zeros_hz
+            k = i if i < 2 else 0
+            mine.append(f"{values[k]:.4g} Hz" if len(values) > k else "—")
+        rows.append((label, f"{theory[i]:.4g} Hz", f"{measured[i]:.4g} Hz", *mine))
+    return Table("The paper's frequencies and this model's",
+                 ("", "paper, theory", "paper, measured", *(f"this model, {n}" for n in results)),
+                 tuple(rows), note="Paper values from Sec. IV-B. See the text for why they differ.")
