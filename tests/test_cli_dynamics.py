@@ -31,7 +31,7 @@ def test_modes_of_a_long_chain(cli):
     run = cli("modes", "--set", "chain.units=2000", "--lowest", "5", "--json")
     data = json.loads(run.stdout)
     assert len(data["natural_frequencies_hz"]) == 5 and data["total_modes"] == 4000
-    assert "sparse" in data["method"]
+    assert data["method"] == "closed form for a uniform chain"
 
 
 def test_modes_table(cli):

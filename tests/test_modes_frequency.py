@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -21,15 +22,33 @@ def chain200():
     return linearize(designs.load("paper_prototype", ["chain.units=200", "damping.model=none"]))
 
 
-def test_all_modes_equal_dense_generalized_eigh(chain200):
-    m, _, k = chain200.dense()
+@pytest.fixture(scope="module")
+def general200(chain200):
+    """The same model without its uniform-cell shortcut: the general solvers."""
+    return dataclasses.replace(chain200, cell=None)
+
+
+@pytest.mark.parametrize("bias", [0.0, 40.0])
+@pytest.mark.parametrize("n", [1, 3, 200])
+def test_closed_form_equals_dense_generalized_eigh(n, bias):
+    model = linearize(designs.load("paper_prototype", [f"chain.units={n}"]), bias_voltage=bias)
+    assert model.cell is not None
+    m, _, k = model.dense()
     reference = sl.eigh(k, m, eigvals_only=True)
-    w2, z = natural_modes(chain200)
+    w2, z = natural_modes(model)
     assert w2 == pytest.approx(reference, rel=1e-8)
     assert np.allclose(z.T @ m @ z, np.eye(len(w2)), atol=1e-8)  # mass-normalised
+    assert np.max(np.abs(k @ z - m @ z * w2)) < 1e-9 * np.max(np.abs(k @ z))
 
 
-def test_lowest_modes_sparse_equal_dense(chain200):
+def test_general_dense_path_equals_closed_form(chain200, general200):
+    w_closed, _ = natural_modes(chain200)
+    w_dense, z = natural_modes(general200)
+    assert w_dense == pytest.approx(w_closed, rel=1e-8)
+
+
+def test_lowest_modes_sparse_equal_dense(general200):
+    chain200 = general200
     w_all, _ = natural_modes(chain200)
     w_low, z_low = natural_modes(chain200, lowest=12)
     assert w_low == pytest.approx(w_all[:12], rel=1e-9)
@@ -38,7 +57,7 @@ def test_lowest_modes_sparse_equal_dense(chain200):
     assert np.max(np.abs(residual)) < 1e-8 * np.max(np.abs(k @ z_low))
 
 
-def test_lowest_zeros_sparse_equal_dense(chain200):
+def test_lowest_zeros_sparse_equal_dense(chain200):  # zeros never use the cell shortcut
     dense = transmission_zeros(chain200)
     import cellact.analysis.modes as modes_mod
 

@@ -1,9 +1,9 @@
 r"""Natural modes and transmission zeros of a linear model.
 
-All modes come from the standard symmetric problem
-:math:`L^{-1} K L^{-T} w = \omega^2 w` with :math:`M = L L^T` the banded Cholesky factor
-(the junction-coordinate M is banded), which is cheaper than the generalized dense
-problem. The lowest k modes of long chains come from shift-invert Lanczos at σ = 0
+A chain of identical units with a free top has its 2N modes in closed form
+(:func:`uniform_chain_modes`, O(N) for the frequencies). Any other model: all modes
+from the dense generalized problem; the lowest k modes of long chains from shift-invert
+Lanczos at σ = 0
 (``scipy.sparse.linalg.eigsh``) with a sparse factorisation of K: no dense matrix and
 no O(N³) work. Zeros of an input-output pair are the finite generalized eigenvalues
 :math:`\lambda = \omega^2` of the pencil :math:`\begin{bmatrix}K & b\\ c & 0\end{bmatrix} -
@@ -74,20 +74,13 @@ class ModesResult:
     zeros_of: str
 
 
-def _banded_lower(m: sps.spmatrix) -> Array:
-    """Lower banded storage (kd + 1, n) of a symmetric sparse matrix."""
-    coo = sps.tril(m).tocoo()
-    kd = int(np.max(coo.row - coo.col)) if coo.nnz else 0
-    ab = np.zeros((kd + 1, m.shape[0]))
-    ab[coo.row - coo.col, coo.col] = coo.data
-    return ab
-
-
 def natural_modes(model: LinearModel, lowest: int | None = None) -> tuple[Array, Array]:
     """(ω², Z): eigenvalues ascending and M-normalised eigenvectors in z, shape (n, k)."""
     n = model.ndof
     if lowest is not None and lowest < 1:
         raise ModelError(f"--lowest {lowest}: expected a positive whole number")
+    if model.cell is not None:
+        return uniform_chain_modes(model, lowest)
     if lowest is None or lowest >= n - 1 or n <= 64:
         if n > DENSE_LIMIT and lowest is None:
             raise ModelError(f"all {n} modes of a {model.units}-unit chain need a dense "
@@ -103,16 +96,55 @@ def natural_modes(model: LinearModel, lowest: int | None = None) -> tuple[Array,
     return w2, z / norms
 
 
+def uniform_chain_modes(model: LinearModel, lowest: int | None = None) -> tuple[Array, Array]:
+    r"""All 2N modes of a chain of identical units with a free top, in closed form.
+
+    Condensing each unit's y_p out of its dynamic stiffness :math:`D = K - \lambda M`
+    (u = Y_i, Y_{i+1}, y_pi; the unit is symmetric under Y_i ↔ Y_{i+1}) leaves
+    :math:`d = D_{00} - D_{02}^2/D_{22}` on the diagonal and
+    :math:`\beta = D_{01} - D_{02}D_{12}/D_{22}` between neighbouring junctions:
+    the junction equations :math:`\beta Y_{j-1} + 2d\,Y_j + \beta Y_{j+1} = 0` are
+    solved by :math:`Y_j = \sin((j-1)\kappa)` with :math:`\cos\kappa = -d/\beta`, which
+    meets the grounded base (Y_1 = 0). The free top, :math:`\beta Y_N + d\,Y_{N+1} = 0`,
+    reduces to :math:`\cos N\kappa = 0`: :math:`\kappa_k = (2k-1)\pi/(2N)`, k = 1..N.
+    For each :math:`\kappa_k`, :math:`D_{22}(d + \beta\cos\kappa_k) = 0` is a quadratic in
+    :math:`\lambda = \omega^2` whose two roots are one mode in each band: 2N eigenvalues
+    in O(N), and the shapes (with :math:`y_{pi} = -(D_{20}Y_i + D_{21}Y_{i+1})/D_{22}`)
+    in O(N²). Checked against the dense solution in the tests.
+    """
+    assert model.cell is not None
+    m, k = model.cell
+    n = model.units
+    kappa = (2 * np.arange(1, n + 1) - 1) * math.pi / (2 * n)
+    c = np.cos(kappa)
+    a = m[0, 0] * m[2, 2] - m[0, 2] ** 2 + c * (m[0, 1] * m[2, 2] - m[0, 2] * m[1, 2])
+    b = (-(k[0, 0] * m[2, 2] + m[0, 0] * k[2, 2]) + 2 * k[0, 2] * m[0, 2]
+         + c * (-(k[0, 1] * m[2, 2] + m[0, 1] * k[2, 2]) + k[0, 2] * m[1, 2] + m[0, 2] * k[1, 2]))
+    c0 = k[0, 0] * k[2, 2] - k[0, 2] ** 2 + c * (k[0, 1] * k[2, 2] - k[0, 2] * k[1, 2])
+    root = np.sqrt(b * b - 4 * a * c0)
+    q = -0.5 * (b + np.copysign(root, b))
+    lam = np.concatenate((q / a, c0 / q))
+    kap = np.concatenate((kappa, kappa))
+    order = np.argsort(lam)
+    if lowest is not None:
+        order = order[:lowest]
+    lam, kap = lam[order], kap[order]
+    j = np.arange(n + 1)[:, None]
+    junction = np.sin(j * kap[None, :])                       # Y_1..Y_{N+1}, (N+1, k)
+    d20 = k[2, 0] - lam * m[2, 0]
+    d21 = k[2, 1] - lam * m[2, 1]
+    d22 = k[2, 2] - lam * m[2, 2]
+    y = -(d20 * junction[:-1] + d21 * junction[1:]) / d22     # (N, k)
+    z = np.empty((2 * n, len(lam)))
+    z[0::2] = junction[1:]
+    z[1::2] = y
+    norms = np.sqrt(np.einsum("ik,ik->k", z, model.mass @ z))
+    return lam, z / norms
+
+
 def _all_modes(mass: sps.spmatrix, stiffness: sps.spmatrix) -> tuple[Array, Array]:
-    lower = sl.cholesky_banded(_banded_lower(mass), lower=True)
-    k = stiffness.toarray()
-    y, info = sl.lapack.dtbtrs(lower, k, uplo="L")  # L^-1 K
-    a, info2 = sl.lapack.dtbtrs(lower, np.ascontiguousarray(y.T), uplo="L")  # L^-1 K L^-T
-    if info or info2:
-        raise ModelError("the mass matrix is singular")
-    w2, w = sl.eigh(0.5 * (a + a.T))
-    z, _ = sl.lapack.dtbtrs(lower, w, uplo="L", trans="T")  # L^-T w
-    return w2, z
+    """Every mode of a general model: the dense generalized problem (LAPACK)."""
+    return sl.eigh(stiffness.toarray(), mass.toarray())
 
 
 def transmission_zeros(model: LinearModel, input: str = "voltage", output: str = "output",
@@ -186,8 +218,12 @@ def analyze_modes(model: LinearModel, lowest: int | None = None, input: str = "v
         modes.append(Mode(k + 1, math.sqrt(max(w2[k], 0.0)) / (2 * math.pi),
                           shapes[:, k] / scale, float(mass), desc))
     zeros = transmission_zeros(model, input, output, lowest)
-    method = ("dense (banded Cholesky reduction)" if lowest is None or len(w2) == model.ndof
-              or model.ndof <= 64 else "sparse shift-invert Lanczos")
+    if model.cell is not None:
+        method = "closed form for a uniform chain"
+    elif lowest is None or len(w2) == model.ndof or model.ndof <= 64:
+        method = "dense"
+    else:
+        method = "sparse shift-invert Lanczos"
     return ModesResult(
         formulation=model.formulation, convention=model.convention, units=model.units,
         total_modes=model.ndof, method=method,

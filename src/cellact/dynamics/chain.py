@@ -80,6 +80,9 @@ class ChainModel:
         self._j_cos2 = p.l1**2 * (4 * p.m1 + 4 * p.m4 + p.m_p)
         self._dj_coef = -2 * self._j_cos2
         self._sin0, self._cos0 = math.sin(p.theta0), math.cos(p.theta0)
+        self._k_hinges = 4 * (p.k_a + p.k_c)
+        self._k_x2 = 2 * p.k_x * p.l1**2
+        self._f_scale = 2 * p.l1
         # EᵀBE without its J/a² part, for u = (Y_i, Y_{i+1}, y_pi)
         self._const_mass = np.array([[0.0, p.unit_mass / 2, p.m_p / 2],
                                      [p.unit_mass / 2, 0.0, p.m_p / 2],
@@ -284,6 +287,19 @@ class ChainModel:
         local_k[:, 2, 2] = k[1::2]
         return self._assembly.matrix(np.einsum("nki,nkl,nlj->nij", e, local_k, e), 0.0)
 
+    def junction_cell(self, q: Array, f0: float = 0.0) -> tuple[Array, Array]:
+        """One unit's (M, K) in u = (Y_i, Y_{i+1}, y_pi) at an equilibrium where all units
+        are alike, (3, 3) each."""
+        phi = float(self.split(q)[0][0])
+        c = math.cos(self.p.theta0 + phi)
+        a = 2 * self.p.l1 * c
+        mass = self._const_mass + (self._j_const + self._j_cos2 * c * c) / a**2 * _PATTERN
+        k = (self.stiffness(q) + self.force_stiffness(q, f0)).diagonal()
+        stiffness = np.zeros((3, 3))
+        stiffness[:2, :2] = k[0] / a**2 * _PATTERN[:2, :2]
+        stiffness[2, 2] = k[1]
+        return mass, stiffness
+
     def junction_force(self, q: Array) -> Array:
         """∂z-components of the unit sources, per newton of f0: Jᵀ ∂Q/∂f0, (2N,)."""
         phi, _ = self.split(q)
@@ -302,42 +318,45 @@ class ChainModel:
         :math:`\dot E\dot u = \tan\theta\,\dot\varphi^2 e_\varphi`, the terms in
         :math:`\tan\theta\,\dot\varphi\,p_\varphi` cancel and each unit contributes
 
-        .. math:: E^T B E\,\ddot u + E^T\Big[\tan\theta\,\dot\varphi^2 B e_\varphi
-                  + \dot\varphi B' w - \tfrac12 (w^T B' w) e_\varphi
-                  + \Pi_\varphi e_\varphi + \Pi_y e_y\Big] = 0,
+        .. math:: E^T B E\,\ddot u + E^T h = 0,\quad
+                  h = \tan\theta\,\dot\varphi^2 B e_\varphi + \dot\varphi B' w
+                  - \tfrac12 (w^T B' w) e_\varphi + \Pi_\varphi e_\varphi + \Pi_y e_y,
 
         Π being the potential less the work of the sources, with the hinge and
-        suspension dashpots added. Because :math:`B_{V\varphi}/a = M_u/2` and
+        suspension dashpots added. Writing :math:`J = j_0 + j_2\cos^2\theta`, the
+        velocity terms of h cancel except :math:`h_\varphi \ni j_0\tan\theta\,
+        \dot\varphi^2`. Because :math:`B_{V\varphi}/a = M_u/2` and
         :math:`B_{\varphi y}/a = m_p/2`, :math:`E^T B E` has constant entries except
         :math:`J/a^2` (:meth:`junction_mass`). ``damping_force`` is an extra
         generalized force in z (a linear damping C ż) that opposes the motion.
         """
         p = self.p
         top, yd = zd[0::2], zd[1::2]
-        base = np.concatenate(([0.0], top[:-1]))
+        base = np.empty_like(top)
+        base[0] = 0.0
+        base[1:] = top[:-1]
         ytop = z[0::2]
-        sin_t = self._sin0 + (ytop - np.concatenate(([0.0], ytop[:-1]))) / (2 * p.l1)
-        if np.max(np.abs(sin_t)) >= 1.0:
+        d = ytop.copy()
+        d[1:] -= ytop[:-1]
+        sin_t = self._sin0 + d / (2 * p.l1)
+        if np.abs(sin_t).max() >= 1.0:
             raise ModelError("a unit's oblique links passed 90 degrees: the motion is outside "
                              "the model")
         cos_t = np.sqrt(1.0 - sin_t * sin_t)
-        a = 2 * p.l1 * cos_t
+        a = (2 * p.l1) * cos_t
         phid = (top - base) / a
-        j = self._j_const + self._j_cos2 * cos_t * cos_t
-        dj = self._dj_coef * cos_t * sin_t
-        db01, db12 = -p.unit_mass * p.l1 * sin_t, -p.m_p * p.l1 * sin_t
-        tan_phid2 = sin_t / cos_t * phid * phid
-        h_v = tan_phid2 * p.unit_mass * p.l1 * cos_t + db01 * phid * phid
-        h_y = (tan_phid2 * p.m_p * p.l1 * cos_t + db12 * phid * phid
-               + 2 * p.k_y * z[1::2] + 2 * p.suspension_damping * yd)
-        h_phi = (tan_phid2 * j + 0.5 * dj * phid * phid
-                 + 4 * (p.k_a + p.k_c) * (np.arcsin(sin_t) - p.theta0)
-                 - 2 * p.k_x * p.l1**2 * (cos_t - self._cos0) * sin_t
-                 + 2 * f0 * p.l1 * sin_t + 8 * p.hinge_damping * phid)
-        force = self._assembly.vector_from(h_phi / a - h_v, -h_phi / a, -h_y)
+        j_over_a2 = (self._j_const + self._j_cos2 * (cos_t * cos_t)) / (a * a)
+        # With J = j_const + j_cos2 cos²θ the velocity terms reduce to
+        # h_V = 0, h_y = 0 and h_φ = j_const tanθ φ̇²: see docs/dynamics.md.
+        h_phi = (self._j_const * phid * phid * sin_t / cos_t
+                 + self._k_hinges * (np.arcsin(sin_t) - p.theta0)
+                 + (self._f_scale * f0 - self._k_x2 * (cos_t - self._cos0)) * sin_t
+                 + 8 * p.hinge_damping * phid)
+        h_y = 2 * p.k_y * z[1::2] + 2 * p.suspension_damping * yd
+        force = self._assembly.vector_from(h_phi / a, -h_phi / a, -h_y)
         if damping_force is not None:
             force = force - damping_force
-        ab = self._assembly.mass(j / (a * a), self._const_mass, self.top_mass)
+        ab = self._assembly.mass(j_over_a2, self._const_mass, self.top_mass)
         _, x, info = _pbsv(ab, force[:, None], lower=0, overwrite_ab=1, overwrite_b=1)
         if info:
             raise ModelError("the mass matrix lost positive definiteness: a unit is at 90 deg")
@@ -364,6 +383,9 @@ class _Assembly:
         self.vunit, self.valpha = np.nonzero(vkeep)
         self.vflat = self.glob[vkeep]
         self.top = (BANDWIDTH) * self.ndof + (self.ndof - 2)
+        self._pattern_w = _PATTERN[self.al, self.be]
+        self._const: Array | None = None
+        self._const_w = np.zeros(0)
 
     def matrix(self, local: Array, top_mass: float) -> Array:
         """Upper banded storage of Σ Pᵀ local P (+ a mass at the top junction)."""
@@ -377,16 +399,18 @@ class _Assembly:
 
         EᵀBE = const + (J/a²) [[1, -1, 0], [-1, 1, 0], [0, 0, 0]].
         """
-        weights = const[self.al, self.be] + _PATTERN[self.al, self.be] * j_over_a2[self.unit]
+        if self._const is not const:
+            self._const, self._const_w = const, const[self.al, self.be]
+        weights = self._const_w + self._pattern_w * j_over_a2[self.unit]
         ab = np.bincount(self.flat, weights, minlength=(BANDWIDTH + 1) * self.ndof)
         ab[self.top] += top_mass
-        return ab.reshape(BANDWIDTH + 1, self.ndof).astype(float)
+        return np.asarray(ab, dtype=float).reshape(BANDWIDTH + 1, self.ndof)
 
     def vector_from(self, f_base: Array, f_top: Array, f_y: Array) -> Array:
         """Σ Pᵀ (f_base, f_top, f_y): per-unit forces on Y_i, Y_{i+1}, y_pi, each (N,)."""
-        out = np.zeros(self.ndof)
-        out[0::2] += f_top
-        out[1::2] += f_y
+        out = np.empty(self.ndof)
+        out[0::2] = f_top
+        out[1::2] = f_y
         out[0:-2:2] += f_base[1:]
         return out
 

@@ -78,6 +78,7 @@ def derived(design: Design, bias_voltage: float = 0.0) -> LinearModel:
         output_rows={"output": top}, to_paper=jac,
         stroke_gain=2 * params.l1 * math.cos(params.theta0 + phi),
         operating_point={"bias_voltage": bias_voltage, "phi": phi},
+        cell=model.junction_cell(q_star, f_bias) if model.top_mass == 0 else None,
     )
 
 

@@ -72,6 +72,10 @@ class LinearModel:
         d(stroke of a unit)/dφ at the operating point, 2 l1 cos(θ0 + φ), m/rad.
     operating_point : dict
         ``bias_voltage`` (V) and ``phi`` (rad, every unit).
+    cell : (ndarray, ndarray) or None
+        For a chain of identical units with a free top: one unit's mass and stiffness,
+        (3, 3) each, in u = (Y_i, Y_{i+1}, y_pi). It lets the modes be found in closed form
+        (:mod:`cellact.analysis.modes`).
     """
 
     formulation: str
@@ -87,6 +91,7 @@ class LinearModel:
     to_paper: sps.spmatrix | None = None
     stroke_gain: float = 1.0
     operating_point: dict[str, float] = field(default_factory=dict)
+    cell: tuple[Array, Array] | None = None
 
     @property
     def energy_factor(self) -> float:
