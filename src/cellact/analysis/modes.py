@@ -46,8 +46,9 @@ class Mode:
         Mode shape in the paper's coordinates [φ_1, y_p1, ...], scaled to a top
         output displacement of 1 (or, where the top does not move, to max |φ| = 1).
     effective_mass : float
-        Modal mass referred to the top output, kg: 2T/(ω² Δr4²)... i.e. zᵀMz/(c z)²
-        in true energy; infinite where the top is a node.
+        Modal mass referred to the top output, kg: (true) zᵀMz / (c z)², the mass that,
+        moving with the output, holds the mode's kinetic energy; infinite where the top
+        is a node.
     description : str
         Which masses move, in or out of phase.
     """
@@ -174,7 +175,8 @@ def transmission_zeros(model: LinearModel, input: str = "voltage", output: str =
     return np.sort(np.sqrt(lam)) / (2 * math.pi)
 
 
-def _describe(shape_q: Array, stroke_gain: float, units: int) -> tuple[str, float]:
+def _describe(shape_q: Array, stroke_gain: float, units: int) -> str:
+    """Which masses move, in or out of phase, in words."""
     phi, y = shape_q[0::2], shape_q[1::2]
     stroke = stroke_gain * phi
     tops = np.cumsum(stroke)
@@ -193,12 +195,12 @@ def _describe(shape_q: Array, stroke_gain: float, units: int) -> tuple[str, floa
         phase = "suspended masses partly in, partly against the rhombus"
     if units == 1:
         ratio = abs(mass[0]) / max(abs(tops[0]), small)
-        return f"{phase}; mass/output amplitude {ratio:.3g}", float(tops[-1])
+        return f"{phase}; mass/output amplitude {ratio:.3g}"
     signs = np.sign(stroke[np.abs(stroke) > small])
     nodes = int(np.count_nonzero(np.diff(signs)))
     where = ("unit strokes all in phase" if nodes == 0
              else f"{nodes} sign change(s) of unit stroke along the chain")
-    return f"{phase}; {where}", float(tops[-1])
+    return f"{phase}; {where}"
 
 
 def analyze_modes(model: LinearModel, lowest: int | None = None, input: str = "voltage",
@@ -210,13 +212,13 @@ def analyze_modes(model: LinearModel, lowest: int | None = None, input: str = "v
     c = model.output_vector(output)
     modes = []
     for k in range(len(w2)):
-        desc, top = _describe(shapes[:, k], model.stroke_gain, model.units)
-        out = float(c @ z[:, k])
-        scale = out if abs(out) > 1e-9 * np.max(np.abs(shapes[:, k])) * model.stroke_gain else (
-            np.max(np.abs(shapes[0::2, k])))
-        mass = (model.energy_factor / out**2) if abs(out) > 0 and scale == out else math.inf
+        desc = _describe(shapes[:, k], model.stroke_gain, model.units)
+        out = float(c @ z[:, k])  # z is mass-normalised: zᵀ M z = 1
+        moves = abs(out) > 1e-9 * model.stroke_gain * np.max(np.abs(shapes[0::2, k]))
+        scale = out if moves else float(np.max(np.abs(shapes[0::2, k])))
+        mass = model.energy_factor / out**2 if moves else math.inf
         modes.append(Mode(k + 1, math.sqrt(max(w2[k], 0.0)) / (2 * math.pi),
-                          shapes[:, k] / scale, float(mass), desc))
+                          shapes[:, k] / scale, mass, desc))
     zeros = transmission_zeros(model, input, output, lowest)
     if model.cell is not None:
         method = "closed form for a uniform chain"

@@ -23,7 +23,7 @@ from scipy.sparse.linalg import spsolve
 from cellact.analysis.signals import Signal
 from cellact.design.chain import Design
 from cellact.dynamics.chain import ChainModel
-from cellact.dynamics.formulations import chain_model, linearize
+from cellact.dynamics.formulations import chain_model, linearize, sparse_to_banded
 from cellact.errors import ModelError
 
 __all__ = ["Simulation", "simulate", "energy"]
@@ -168,9 +168,7 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
     states = _integrate(rhs_nonlinear, x0, t, rtol, atol, hmax, progress, 0.5 if linear else 1)
     result_lin: dict[str, Array] = {}
     if linear:
-        from cellact.dynamics.formulations import banded_to_sparse  # noqa: F401
-
-        mass_lower = cholesky_banded(_upper_band(lin.mass), lower=False)
+        mass_upper = cholesky_banded(sparse_to_banded(lin.mass), lower=False)
         k_lin = lin.stiffness.tocsr()
         c_all = lin.damping.tocsr()
         b = lin.force_input
@@ -179,7 +177,7 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
             f0 = f_per_v * float(signal.voltage(time))
             z, zd = x[:n], x[n:]
             force = b * f0 - k_lin @ z - c_all @ zd
-            return np.concatenate((zd, cho_solve_banded((mass_lower, False), force,
+            return np.concatenate((zd, cho_solve_banded((mass_upper, False), force,
                                                         check_finite=False)))
 
         done = (lambda f: progress(0.5 + 0.5 * f)) if progress else None
@@ -216,15 +214,6 @@ def _warnings(design: Design, model: ChainModel, t: Array, z: Array) -> tuple[st
                            f"a bending stress of {stress / 1e6:.4g} MPa, over their yield "
                            f"strength of {hinge.yield_strength / 1e6:.4g} MPa")
     return tuple(dict.fromkeys(out))
-
-
-def _upper_band(m) -> Array:  # noqa: ANN001
-    coo = m.tocoo()
-    keep = coo.col >= coo.row
-    u = int(np.max(coo.col[keep] - coo.row[keep]))
-    ab = np.zeros((u + 1, m.shape[0]))
-    ab[u + coo.row[keep] - coo.col[keep], coo.col[keep]] = coo.data[keep]
-    return ab
 
 
 def _integrate(rhs: Callable[[float, Array], Array], x0: Array, t: Array, rtol: float,

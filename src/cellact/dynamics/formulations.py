@@ -32,7 +32,7 @@ from cellact.dynamics.linear import LinearModel
 from cellact.dynamics.parameters import unit_parameters
 from cellact.errors import ModelError
 
-__all__ = ["FORMULATIONS", "linearize", "chain_model", "banded_to_sparse"]
+__all__ = ["FORMULATIONS", "linearize", "chain_model", "banded_to_sparse", "sparse_to_banded"]
 
 
 def chain_model(design: Design) -> ChainModel:
@@ -48,6 +48,16 @@ def banded_to_sparse(ab: np.ndarray) -> sps.csr_matrix:
         diagonals += [ab[u - k, k:], ab[u - k, k:]]
         offsets += [k, -k]
     return sps.diags(diagonals, offsets, shape=(n, n)).tocsr()
+
+
+def sparse_to_banded(m: sps.spmatrix) -> np.ndarray:
+    """Upper banded storage (u + 1, n) of a symmetric sparse matrix (the inverse of
+    :func:`banded_to_sparse`)."""
+    coo = sps.triu(m).tocoo()
+    u = int(np.max(coo.col - coo.row)) if coo.nnz else 0
+    ab = np.zeros((u + 1, m.shape[0]))
+    ab[u + coo.row - coo.col, coo.col] = coo.data
+    return ab
 
 
 def derived(design: Design, bias_voltage: float = 0.0) -> LinearModel:

@@ -45,11 +45,13 @@ def mode_shapes_figure(result: ModesResult, theta0: float, l1: float,
                        max_modes: int = 4) -> Figure:
     """Mode shapes: the chain drawn deformed (few units) or unit strokes along the chain."""
     modes = result.modes[:max_modes]
-    fig = Figure(figsize=(3.0 * len(modes) + 0.5, 4.2), layout="constrained")
+    tall = result.units <= 6
+    height = 1.0 + 1.0 * result.units if tall else 3.0
+    fig = Figure(figsize=(min(4.2 * len(modes), 12.0), min(height, 8.0)), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(modes)))
     for ax, mode in zip(axes, modes, strict=True):
         phi, y = mode.shape[0::2], mode.shape[1::2]
-        if result.units <= 6:
+        if tall:
             scale = math.radians(4) / max(np.max(np.abs(phi)), 1e-300)
             _draw_chain(ax, theta0, l1, np.zeros_like(phi), np.zeros_like(y), "0.6", "--")
             _draw_chain(ax, theta0, l1, phi * scale, y * scale, "C0", "-")

@@ -65,7 +65,7 @@ def design_tables(design: Design) -> list[Table]:
     tables = [Table("stack", cols, tuple(_rows(stack, "stack.") + [
         ("stack stiffness (derived)", "k_pzt", show(stack.stiffness, "stiffness"),
          "blocked force / free displacement"),
-        ("β (derived)", "β", show(stack.displacement_per_volt, "piezo_coefficient"),
+        ("β (derived)", "β", show(stack.displacement_per_volt, "displacement_per_volt"),
          "N_film d33 = free displacement / V_max"),
     ]))]
     for k, layer in enumerate(design.layers, start=1):
