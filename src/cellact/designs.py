@@ -14,7 +14,8 @@ from cellact.design.chain import Design
 from cellact.design.file import load_design
 from cellact.errors import DesignError
 
-__all__ = ["DEFAULT", "names", "path", "load", "paper_prototype", "three_layer", "muscle_chain"]
+__all__ = ["DEFAULT", "names", "path", "load", "paper_prototype", "three_layer", "muscle_chain",
+           "flapping_wing"]
 
 #: The design used when a command is given no file.
 DEFAULT = "paper_prototype"
@@ -52,3 +53,9 @@ def three_layer() -> Design:
 def muscle_chain() -> Design:
     """Five prototype units in series (the muscle of Fig. 2)."""
     return load("muscle_chain")
+
+
+def flapping_wing() -> Design:
+    """The prototype driving the flapping-wing test system of Sec. V (k_w = 11 N/m,
+    m_c = 1.1 g, m_w = 0.45 g)."""
+    return load("flapping_wing")

@@ -161,6 +161,10 @@ def transmission_zeros(model: LinearModel, input: str = "voltage", output: str =
         lam = sl.eig(a, bb, right=False)
         lam = lam[np.isfinite(lam)]
         lam = lam[(np.abs(lam.imag) <= 1e-9 * np.abs(lam)) & (lam.real > 0)].real
+        # the pencil's infinite eigenvalues can come out as huge finite ones: drop them
+        w_max = float(np.max(np.abs(sl.eigvals(model.stiffness.toarray(),
+                                               model.mass.toarray()))))
+        lam = lam[lam < 1e8 * w_max]
         zeros = np.sort(np.sqrt(lam)) / (2 * math.pi)
         return zeros if lowest is None else zeros[:lowest]
     if lowest is None:

@@ -72,11 +72,16 @@ class Simulation:
 def _outputs(model: ChainModel, z: Array, names: Sequence[str]) -> dict[str, Array]:
     """Output time series from junction states z, (nsamples, 2N), exactly."""
     out: dict[str, Array] = {}
-    tops = z[:, 0::2]
+    n2 = 2 * model.n
+    tops = z[:, 0:n2:2]
     bases = np.hstack([np.zeros((len(z), 1)), tops[:, :-1]])
     for name in names:
         if name == "output":
             out[name] = tops[:, -1].copy()
+        elif name == "load":
+            out[name] = (1.0 if model.load is None else model.load.lever) * tops[:, -1]
+        elif name.startswith("load_"):
+            out[name] = z[:, n2 + int(name[5:]) - 1].copy()
         else:
             kind, index = _split(name, model.n)
             if kind == "stroke":
@@ -90,6 +95,14 @@ def _outputs(model: ChainModel, z: Array, names: Sequence[str]) -> dict[str, Arr
     return out
 
 
+def _check_output(name: str, model: ChainModel) -> None:
+    if name in ("output", "load") and (name == "output" or model.load is not None):
+        return
+    if name.startswith("load_") and name[5:].isdigit() and 1 <= int(name[5:]) <= model.extra:
+        return
+    _split(name, model.n)
+
+
 def _split(name: str, units: int) -> tuple[str, int]:
     for kind in ("phi_", "y_p", "stroke_"):
         if name.startswith(kind) and name[len(kind):].isdigit():
@@ -101,12 +114,13 @@ def _split(name: str, units: int) -> tuple[str, int]:
 
 
 def energy(model: ChainModel, state: Array) -> float:
-    """T + V of a junction state [z, ż] (no sources), J."""
+    """T + V of a junction state [z, ż] (no sources), the load's included, J."""
     n = model.ndof
     z, zd = state[:n], state[n:]
     q = model.from_junctions(z)
     qd = model.junction_map(q) @ zd
-    return model.kinetic_energy(q, qd) + model.potential_energy(q)
+    return (model.kinetic_energy(q, qd) + model.potential_energy(q)
+            + model.load_energy(z, zd))
 
 
 def simulate(design: Design, signal: Signal, duration: float, sample_rate: float,
@@ -138,12 +152,13 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
                          "expected positive values")
     model = chain_model(design)
     for name in outputs:
-        if name != "output":
-            _split(name, model.n)
+        _check_output(name, model)
     lin = linearize(design)
     n = model.ndof
     f_per_v = model.p.drive_sign * model.p.force_per_volt
-    c_lin = None if design.damping.model in ("viscous", "none") else lin.damping.tocsr()
+    # the nonlinear model has the viscous and the load's dampers inside; add the rest
+    c_lin = (None if design.damping.model in ("viscous", "none")
+             else (lin.damping - model.load_damping()).tocsr())
     samples = int(round(duration * sample_rate)) + 1
     t = np.linspace(0.0, duration, samples)
     volts = signal.voltage(t)

@@ -11,12 +11,19 @@ from cellact.design.file import (
     save_design,
 )
 from cellact.design.flexure import FlexureHinge
+from cellact.design.load import ChainLoad, FlappingWingLoad, Load, LoadNetwork, MassLoad, SpringLoad
 from cellact.design.lumped import LumpedUnit
 from cellact.design.rhombus import RhombusLayer
 from cellact.design.stack import PZTStack
 
 __all__ = [
     "Chain",
+    "ChainLoad",
+    "FlappingWingLoad",
+    "Load",
+    "LoadNetwork",
+    "MassLoad",
+    "SpringLoad",
     "Design",
     "FlexureHinge",
     "Layer",

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 from cellact.design.drive import Damping, Drive
 from cellact.design.fields import check_fields, count
+from cellact.design.load import Load
 from cellact.design.lumped import LumpedUnit
 from cellact.design.rhombus import RhombusLayer
 from cellact.design.stack import PZTStack
@@ -33,7 +34,7 @@ class Design:
     ``layers[0]`` is layer 1, the innermost: a rhombus holding stacks, or a
     :class:`LumpedUnit` that stands for a commercial amplified stack. Each
     following layer is a rhombus holding units of the layer before it.
-    ``loads`` is the place for what the chain drives (added by a later version).
+    ``load`` is what the chain drives at its output (:mod:`cellact.design.load`).
     """
 
     name: str
@@ -43,7 +44,7 @@ class Design:
     drive: Drive = field(default_factory=Drive)
     damping: Damping = field(default_factory=Damping)
     description: str = ""
-    loads: tuple[object, ...] = ()
+    load: Load | None = None
 
     def __post_init__(self) -> None:
         if not self.layers:

@@ -17,7 +17,8 @@ from typing import Any
 from cellact.errors import DesignError
 from cellact.units import KINDS, format_quantity
 
-__all__ = ["Spec", "quantity", "count", "choice", "number", "part", "specs", "check_fields"]
+__all__ = ["Spec", "quantity", "quantities", "count", "choice", "number", "part", "specs",
+           "check_fields"]
 
 _RANGES = {
     "positive": "greater than zero",
@@ -42,7 +43,8 @@ class Spec:
     check : str or None
         ``"positive"``, ``"nonnegative"``, ``"acute"`` or ``None``.
     role : str
-        ``"quantity"``, ``"count"``, ``"choice"`` or ``"part"``.
+        ``"quantity"``, ``"quantities"``, ``"count"``, ``"choice"``, ``"number"`` or
+        ``"part"``.
     choices : tuple of str
         The allowed words of a choice.
     """
@@ -74,6 +76,15 @@ def choice(doc: str, choices: tuple[str, ...], *, default: Any = dataclasses.MIS
     """One word from a fixed list."""
     return dataclasses.field(default=default,
                              metadata={"spec": Spec(doc, None, "", None, "choice", choices)})
+
+
+def quantities(kind: str, doc: str, symbol: str = "", *, check: str | None = "positive",
+               default: Any = dataclasses.MISSING) -> Any:
+    """A list of physical quantities of one kind, stored as a tuple of SI floats."""
+    if kind not in KINDS:
+        raise KeyError(kind)
+    return dataclasses.field(default=default,
+                             metadata={"spec": Spec(doc, kind, symbol, check, "quantities")})
 
 
 def number(doc: str, symbol: str = "", *, check: str | None = "nonnegative",
@@ -119,6 +130,11 @@ def check_fields(obj: object) -> None:
             _check_quantity(name, spec, value)
         elif spec.role == "number":
             _check_number(name, spec, value)
+        elif spec.role == "quantities":
+            if not isinstance(value, tuple) or not value:
+                raise DesignError(f"{name} = {value!r}: expected a non-empty list")
+            for i, item in enumerate(value):
+                _check_quantity(f"{name}[{i}]", spec, item)
 
 
 def _check_number(name: str, spec: Spec, value: Any) -> None:

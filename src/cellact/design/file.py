@@ -21,6 +21,7 @@ from cellact.design.chain import Chain, Design, Layer
 from cellact.design.drive import Damping, Drive
 from cellact.design.fields import Spec, specs
 from cellact.design.flexure import FlexureHinge
+from cellact.design.load import LOAD_KINDS
 from cellact.design.lumped import LumpedUnit
 from cellact.design.rhombus import RhombusLayer
 from cellact.design.stack import PZTStack
@@ -123,12 +124,9 @@ def _deep_copy(table: dict[str, Any]) -> dict[str, Any]:
 def design_from_table(table: dict[str, Any]) -> Design:
     """Build a :class:`Design` from a parsed TOML table (values with unit strings)."""
     layer_keys = {int(m.group(1)): k for k in table if (m := _LAYER_KEY.match(k))}
-    known = [*_TOP_KEYS, *(f"layer{n}" for n in range(1, len(layer_keys) + 2))]
+    known = [*_TOP_KEYS, "load", *(f"layer{n}" for n in range(1, len(layer_keys) + 2))]
     for key in table:
-        if key in ("load", "loads"):
-            raise DesignError(f"{key}: loads are not supported by this version of cellact; "
-                              "remove the table")
-        if key not in _TOP_KEYS and key not in layer_keys.values():
+        if key not in _TOP_KEYS and key != "load" and key not in layer_keys.values():
             raise DesignError(_unknown(key, key, known))
     if not layer_keys:
         raise DesignError("layer1: missing; a design needs at least one layer table [layer1]")
@@ -153,8 +151,17 @@ def design_from_table(table: dict[str, Any]) -> Design:
         if kind not in _LAYER_KINDS:
             raise DesignError(f"{path}.kind = {kind!r}: expected 'rhombus' or 'lumped'")
         layers.append(_read(_LAYER_KINDS[kind], sub, path))
+    load = None
+    if "load" in table:
+        sub = dict(_table(table["load"], "load"))
+        kind = sub.pop("kind", None)
+        if kind not in LOAD_KINDS:
+            raise DesignError(f"load.kind = {kind!r}: expected one of "
+                              f"{', '.join(map(repr, LOAD_KINDS))}")
+        load = _read(LOAD_KINDS[kind], sub, "load")
     try:
-        return Design(name=name, description=description, layers=tuple(layers), **parts)
+        return Design(name=name, description=description, layers=tuple(layers), load=load,
+                      **parts)
     except DesignError:
         raise
     except (TypeError, ValueError) as exc:  # pragma: no cover - guards the boundary
@@ -219,6 +226,13 @@ def _read_value(cls: type, name: str, spec: Spec, raw: Any, where: str) -> Any:
         if isinstance(raw, bool) or not isinstance(raw, int) or raw < 1:
             raise DesignError(f"{where} = {raw!r}: expected a positive whole number")
         return raw
+    if spec.role == "quantities":
+        assert spec.kind is not None
+        if not isinstance(raw, list) or not raw:
+            raise DesignError(f"{where} = {raw!r}: expected a list of quantities with units, "
+                              'e.g. ["1 g", "2 g"]')
+        return tuple(parse_quantity(item, spec.kind, f"{where}[{i}]")
+                     for i, item in enumerate(raw))
     if spec.role == "number":
         if isinstance(raw, bool) or not isinstance(raw, (int, float)):
             raise DesignError(f"{where} = {raw!r}: expected a number without a unit")
@@ -242,6 +256,8 @@ def design_to_table(design: Design) -> dict[str, Any]:
         table[f"layer{k}"] = {"kind": layer.kind, **_write(layer)}
     for key in ("chain", "drive", "damping"):
         table[key] = _write(getattr(design, key))
+    if design.load is not None:
+        table["load"] = {"kind": design.load.kind, **_write(design.load)}
     return table
 
 
@@ -257,6 +273,9 @@ def _write(obj: Any) -> dict[str, Any]:
         if spec.role == "quantity":
             assert spec.kind is not None
             out[name] = format_si(value, spec.kind)
+        elif spec.role == "quantities":
+            assert spec.kind is not None
+            out[name] = [format_si(v, spec.kind) for v in value]
         elif spec.role == "part":
             parts[name] = _write(value)
         else:

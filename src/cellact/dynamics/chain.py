@@ -62,18 +62,27 @@ class ChainModel:
         One unit's parameters.
     units : int
         N, the number of units.
-    top_mass : float
-        Extra rigid mass at the top junction (a load), kg.
+    load : LoadNetwork, optional
+        What the top junction drives: its rigid mass (times lever²) joins the top
+        junction; its chain of masses adds one coordinate each after the units',
+        ``load_1`` ... ``load_K`` (absolute displacements); its springs and dampers are
+        linear (:meth:`load_stiffness`, :meth:`load_damping`).
     """
 
-    def __init__(self, params: UnitParameters, units: int, top_mass: float = 0.0) -> None:
+    def __init__(self, params: UnitParameters, units: int,
+                 load: LoadNetwork | None = None) -> None:
         if units < 1:
             raise ModelError(f"units = {units}: expected a positive whole number")
         self.p = params
         self.n = units
-        self.ndof = 2 * units
-        self.top_mass = top_mass
-        self._assembly = _Assembly(units)
+        self.load = load
+        self.extra = 0 if load is None else len(load.chain)
+        self.nq = 2 * units
+        self.ndof = 2 * units + self.extra
+        self.top_mass = 0.0 if load is None else load.lever**2 * load.mass
+        masses = () if load is None else tuple(m for m, _, _ in load.chain)
+        self._assembly = _Assembly(units, masses)
+        self._load_k, self._load_c = self._load_matrices()
         p = params
         # J(θ) = j_const + j_cos2 cos²θ and dJ/dφ = dj_coef cosθ sinθ (see inertia)
         self._j_const = p.l1**2 * (p.m1 + 2 * p.m2) + 4 * p.I1
@@ -141,15 +150,15 @@ class ChainModel:
         above = np.cumsum(mom[::-1, 0])[::-1]  # sum over units i >= r of P_V
         carried = np.concatenate((above[1:], [0.0])) + self.top_mass * top[-1]
         a = 2 * self.p.l1 * self._cs(phi)[0]
-        out = np.empty(self.ndof)
+        out = np.empty(self.nq)
         out[0::2] = mom[:, 1] + a * carried
         out[1::2] = mom[:, 2]
         return out
 
     def mass_matrix(self, q: Array) -> Array:
         """Dense M(q), (2N, 2N), T = ½ q̇ᵀ M q̇ (built from O(N) products; O(N²) memory)."""
-        eye = np.eye(self.ndof)
-        return np.column_stack([self.mass_matvec(q, eye[:, j]) for j in range(self.ndof)])
+        eye = np.eye(self.nq)
+        return np.column_stack([self.mass_matvec(q, eye[:, j]) for j in range(self.nq)])
 
     def potential_energy(self, q: Array) -> float:
         """V(q) of the flexures and lumped springs, J."""
@@ -165,7 +174,7 @@ class ChainModel:
         p = self.p
         phi, y = self.split(q)
         c, s = self._cs(phi)
-        out = np.empty(self.ndof)
+        out = np.empty(self.nq)
         out[0::2] = 4 * (p.k_a + p.k_c) * phi - 2 * p.k_x * p.l1**2 * (c - math.cos(p.theta0)) * s
         out[1::2] = 2 * p.k_y * y
         return out
@@ -175,7 +184,7 @@ class ChainModel:
         p = self.p
         phi, _ = self.split(q)
         c, s = self._cs(phi)
-        diag = np.empty(self.ndof)
+        diag = np.empty(self.nq)
         diag[0::2] = 4 * (p.k_a + p.k_c) + 2 * p.k_x * p.l1**2 * (s**2 - (c - math.cos(p.theta0))
                                                                    * c)
         diag[1::2] = 2 * p.k_y
@@ -184,26 +193,33 @@ class ChainModel:
     def generalized_force(self, q: Array, f0: float) -> Array:
         """Q(q) of the sources f0 at both corners of every unit, (2N,)."""
         phi, _ = self.split(q)
-        out = np.zeros(self.ndof)
+        out = np.zeros(self.nq)
         out[0::2] = -2 * f0 * self.p.l1 * self._cs(phi)[1]
         return out
 
     def force_stiffness(self, q: Array, f0: float) -> sps.csr_matrix:
         """-∂Q/∂q: the stiffness the sources add about a biased point, sparse (2N, 2N)."""
         phi, _ = self.split(q)
-        diag = np.zeros(self.ndof)
+        diag = np.zeros(self.nq)
         diag[0::2] = 2 * f0 * self.p.l1 * self._cs(phi)[0]
         return sps.diags(diag).tocsr()
 
     def equilibrium(self, f0: float) -> Array:
-        """Static equilibrium q* under a constant f0 (every unit alike, y_p = 0)."""
+        """Static equilibrium q* under a constant f0 (every unit alike, y_p = 0).
+
+        A spring to ground in the load carries the force k r² Y_top through every unit;
+        the chain masses of a load carry none at rest.
+        """
         p = self.p
         c0 = math.cos(p.theta0)
 
+        k_top = 0.0 if self.load is None else self.load.lever**2 * self.load.ground_stiffness
+
         def residual(phi: float) -> float:
             c, s = math.cos(p.theta0 + phi), math.sin(p.theta0 + phi)
+            top = self.n * 2 * p.l1 * (s - math.sin(p.theta0))  # every unit alike
             return (4 * (p.k_a + p.k_c) * phi - 2 * p.k_x * p.l1**2 * (c - c0) * s
-                    + 2 * f0 * p.l1 * s)
+                    + 2 * f0 * p.l1 * s + k_top * top * 2 * p.l1 * c)
 
         if f0 == 0:
             phi = 0.0
@@ -213,34 +229,74 @@ class ChainModel:
                 raise ModelError(f"f0 = {f0:.4g} N drives the rhombus past "
                                  f"{'flat' if f0 > 0 else 'square'}: no equilibrium")
             phi = brentq(residual, *sorted((0.0, end)), xtol=1e-15, rtol=1e-15)
-        q = np.zeros(self.ndof)
+        q = np.zeros(self.nq)
         q[0::2] = phi
         return q
 
+    # ----- the load -----------------------------------------------------------------
+    def _load_matrices(self) -> tuple[sps.csr_matrix, sps.csr_matrix]:
+        """Stiffness and damping of the load network in z, sparse (ndof, ndof)."""
+        n, top = self.ndof, 2 * self.n - 2
+        k = sps.lil_matrix((n, n))
+        c = sps.lil_matrix((n, n))
+        net = self.load
+        if net is not None:
+            r = net.lever
+            k[top, top] += r * r * net.ground_stiffness
+            c[top, top] += r * r * net.ground_damping
+            prev, scale = top, r  # the attachment moves r Y_top
+            for j, (_, kj, cj) in enumerate(net.chain):
+                idx = 2 * self.n + j
+                for mat, val in ((k, kj), (c, cj)):
+                    mat[prev, prev] += scale * scale * val
+                    mat[idx, idx] += val
+                    mat[prev, idx] -= scale * val
+                    mat[idx, prev] -= scale * val
+                prev, scale = idx, 1.0
+        return k.tocsr(), c.tocsr()
+
+    def load_stiffness(self) -> sps.csr_matrix:
+        """K of the load's springs in z (also part of :meth:`junction_stiffness`)."""
+        return self._load_k
+
+    def load_damping(self) -> sps.csr_matrix:
+        """C of the load's dampers in z."""
+        return self._load_c
+
+    def load_energy(self, z: Array, zd: Array) -> float:
+        """Kinetic energy of the load's chain masses and potential of its springs, J."""
+        e = 0.5 * float(z @ (self._load_k @ z))
+        if self.load is not None:
+            masses = np.array([m for m, _, _ in self.load.chain])
+            e += 0.5 * float(np.sum(masses * zd[2 * self.n:] ** 2))
+        return e
+
     # ----- junction coordinates -----------------------------------------------------
     def junctions(self, q: Array) -> Array:
-        """z from q: Y_{i+1} = Σ_{s≤i} 2 l1 (sin(θ0+φ_s) - sin θ0), interleaved with y_pi."""
+        """z from q: Y_{i+1} = Σ_{s≤i} 2 l1 (sin(θ0+φ_s) - sin θ0), interleaved with y_pi;
+        the load's coordinates (if any) at zero."""
         phi, y = self.split(q)
-        z = np.empty(self.ndof)
-        z[0::2] = np.cumsum(2 * self.p.l1 * (self._cs(phi)[1] - math.sin(self.p.theta0)))
-        z[1::2] = y
+        z = np.zeros(self.ndof)
+        z[0:2 * self.n:2] = np.cumsum(2 * self.p.l1 * (self._cs(phi)[1]
+                                                       - math.sin(self.p.theta0)))
+        z[1:2 * self.n:2] = y
         return z
 
     def from_junctions(self, z: Array) -> Array:
         """q from z (exact): φ_i = asin(sin θ0 + (Y_{i+1} - Y_i)/(2 l1)) - θ0."""
-        z = np.asarray(z, dtype=float)
+        z = np.asarray(z, dtype=float)[: 2 * self.n]
         d = np.diff(np.concatenate(([0.0], z[0::2])))
         arg = math.sin(self.p.theta0) + d / (2 * self.p.l1)
         if np.any(np.abs(arg) >= 1):
             raise ModelError("a unit's oblique links passed 90 degrees: the motion is outside "
                              "the model")
-        q = np.empty(self.ndof)
+        q = np.empty(2 * self.n)
         q[0::2] = np.arcsin(arg) - self.p.theta0
         q[1::2] = z[1::2]
         return q
 
     def junction_map(self, q: Array) -> sps.csr_matrix:
-        """∂q/∂z at q, sparse (2N, 2N): δφ_i = (δY_{i+1} - δY_i) / a_i."""
+        """∂q/∂z at q, sparse (2N, ndof): δφ_i = (δY_{i+1} - δY_i) / a_i."""
         phi, _ = self.split(q)
         inv_a = 1.0 / (2 * self.p.l1 * self._cs(phi)[0])
         rows, cols, vals = [], [], []
@@ -250,7 +306,7 @@ class ChainModel:
         vals += [inv_a, -inv_a[1:], np.ones(self.n)]
         return sps.csr_matrix((np.concatenate(vals), (np.concatenate(rows),
                                                       np.concatenate(cols))),
-                              shape=(self.ndof, self.ndof))
+                              shape=(2 * self.n, self.ndof))
 
     def _local_maps(self, phi: Array) -> tuple[Array, Array]:
         """E (u̇ -> w) and dE/dφ for every unit, (N, 3, 3); u = (Y_i, Y_{i+1}, y_pi)."""
@@ -276,16 +332,28 @@ class ChainModel:
     def junction_stiffness(self, q: Array, f0: float = 0.0) -> Array:
         """K_z at a static equilibrium q (with sources f0), upper banded storage.
 
-        At equilibrium the gradient of the total potential vanishes, so the Hessian
-        transforms as :math:`K_z = J^T (K_q - \\partial Q/\\partial q) J`, J = ∂q/∂z.
+        :math:`K_z = J^T (K_q - \\partial Q/\\partial q) J + \\sum_i r_i\\,\\partial^2\\varphi_i/
+        \\partial z^2 + K_{load}`, J = ∂q/∂z, with :math:`r_i = \\partial V/\\partial\\varphi_i -
+        Q_{\\varphi_i}` the unit's share of a force carried through the chain (zero without
+        a spring to ground) and :math:`\\partial^2\\varphi/\\partial d^2 = 2 l_1\\sin\\theta/a^3`
+        for the unit's stroke d.
         """
         phi, _ = self.split(q)
         e, _ = self._local_maps(phi)
         k = (self.stiffness(q) + self.force_stiffness(q, f0)).diagonal()
+        c, s = self._cs(phi)
+        a = 2 * self.p.l1 * c
+        carried = (self.potential_gradient(q) - self.generalized_force(q, f0))[0::2]
         local_k = np.zeros((self.n, 3, 3))
         local_k[:, 1, 1] = k[0::2]
         local_k[:, 2, 2] = k[1::2]
-        return self._assembly.matrix(np.einsum("nki,nkl,nlj->nij", e, local_k, e), 0.0)
+        geometric = carried * 2 * self.p.l1 * s / a**3  # r_i ∂²φ_i/∂d²
+        local_u = (np.einsum("nki,nkl,nlj->nij", e, local_k, e)
+                   + geometric[:, None, None] * _PATTERN)
+        ab = self._assembly.matrix(local_u, 0.0)
+        coo = sps.triu(self._load_k).tocoo()
+        ab[BANDWIDTH + coo.row - coo.col, coo.col] += coo.data
+        return ab
 
     def junction_cell(self, q: Array, f0: float = 0.0) -> tuple[Array, Array]:
         """One unit's (M, K) in u = (Y_i, Y_{i+1}, y_pi) at an equilibrium where all units
@@ -331,11 +399,12 @@ class ChainModel:
         generalized force in z (a linear damping C ż) that opposes the motion.
         """
         p = self.p
-        top, yd = zd[0::2], zd[1::2]
+        n2 = self.nq
+        top, yd = zd[0:n2:2], zd[1:n2:2]
         base = np.empty_like(top)
         base[0] = 0.0
         base[1:] = top[:-1]
-        ytop = z[0::2]
+        ytop = z[0:n2:2]
         d = ytop.copy()
         d[1:] -= ytop[:-1]
         sin_t = self._sin0 + d / (2 * p.l1)
@@ -352,8 +421,10 @@ class ChainModel:
                  + self._k_hinges * (np.arcsin(sin_t) - p.theta0)
                  + (self._f_scale * f0 - self._k_x2 * (cos_t - self._cos0)) * sin_t
                  + 8 * p.hinge_damping * phid)
-        h_y = 2 * p.k_y * z[1::2] + 2 * p.suspension_damping * yd
+        h_y = 2 * p.k_y * z[1:n2:2] + 2 * p.suspension_damping * yd
         force = self._assembly.vector_from(h_phi / a, -h_phi / a, -h_y)
+        if self.load is not None:
+            force -= self._load_k @ z + self._load_c @ zd
         if damping_force is not None:
             force = force - damping_force
         ab = self._assembly.mass(j_over_a2, self._const_mass, self.top_mass)
@@ -369,9 +440,10 @@ _PATTERN = np.array([[1.0, -1.0, 0.0], [-1.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
 class _Assembly:
     """Scatter of per-unit 3x3 blocks (u = Y_i, Y_{i+1}, y_pi) into banded z-matrices."""
 
-    def __init__(self, units: int) -> None:
+    def __init__(self, units: int, load_masses: tuple[float, ...] = ()) -> None:
         n = units
-        self.ndof = 2 * n
+        self.ndof = 2 * n + len(load_masses)
+        self.load_masses = np.array(load_masses, dtype=float)
         i = np.arange(n)
         self.glob = np.stack([2 * i - 2, 2 * i, 2 * i + 1], axis=1)  # (N, 3); -2: grounded Y_1
         unit, al, be = np.meshgrid(i, np.arange(3), np.arange(3), indexing="ij")
@@ -382,7 +454,8 @@ class _Assembly:
         vkeep = self.glob >= 0
         self.vunit, self.valpha = np.nonzero(vkeep)
         self.vflat = self.glob[vkeep]
-        self.top = (BANDWIDTH) * self.ndof + (self.ndof - 2)
+        self.top = BANDWIDTH * self.ndof + (2 * n - 2)
+        self.extra_diag = BANDWIDTH * self.ndof + 2 * n + np.arange(len(load_masses))
         self._pattern_w = _PATTERN[self.al, self.be]
         self._const: Array | None = None
         self._const_w = np.zeros(0)
@@ -404,14 +477,16 @@ class _Assembly:
         weights = self._const_w + self._pattern_w * j_over_a2[self.unit]
         ab = np.bincount(self.flat, weights, minlength=(BANDWIDTH + 1) * self.ndof)
         ab[self.top] += top_mass
+        ab[self.extra_diag] += self.load_masses
         return np.asarray(ab, dtype=float).reshape(BANDWIDTH + 1, self.ndof)
 
     def vector_from(self, f_base: Array, f_top: Array, f_y: Array) -> Array:
         """Σ Pᵀ (f_base, f_top, f_y): per-unit forces on Y_i, Y_{i+1}, y_pi, each (N,)."""
-        out = np.empty(self.ndof)
-        out[0::2] = f_top
-        out[1::2] = f_y
-        out[0:-2:2] += f_base[1:]
+        n2 = len(f_top) * 2
+        out = np.zeros(self.ndof)
+        out[0:n2:2] = f_top
+        out[1:n2:2] = f_y
+        out[0:n2 - 2:2] += f_base[1:]
         return out
 
     def vector(self, local: Array) -> Array:

@@ -29,7 +29,7 @@ Array = NDArray[np.float64]
 
 #: Inputs every model offers, with their units.
 INPUTS = {"voltage": "V", "force": "N"}
-_OUTPUT = re.compile(r"^(output|phi_(\d+)|y_p(\d+)|stroke_(\d+))$")
+_OUTPUT = re.compile(r"^(output|load|load_\d+|phi_(\d+)|y_p(\d+)|stroke_(\d+))$")
 
 
 @dataclass(frozen=True)
@@ -112,11 +112,18 @@ class LinearModel:
         raise ModelError(f"input {name!r}: expected one of {', '.join(INPUTS)}")
 
     def output_vector(self, name: str) -> Array:
-        """c of an output: ``output`` (Δr4 at the top), ``phi_I``, ``y_pI``, ``stroke_I``."""
+        """c of an output: ``output`` (Δr4 at the top), ``phi_I``, ``y_pI``, ``stroke_I``;
+        with a load, ``load`` (its attachment, lever x Δr4) and ``load_J`` (the J-th mass of
+        its chain, absolute: for the flapping wing, ``load_1`` is the wing)."""
         m = _OUTPUT.match(name)
         if not m:
             raise ModelError(f"output {name!r}: expected output, phi_I, y_pI or stroke_I "
-                             f"with I from 1 to {self.units}")
+                             f"with I from 1 to {self.units}, or load / load_J with a load")
+        if name.startswith("load"):
+            if name not in self.output_rows:
+                raise ModelError(f"output {name!r}: the design has no such load coordinate "
+                                 f"(outputs: {', '.join(self.output_rows)})")
+            return self.output_rows[name]
         index = next((int(g) for g in m.groups()[1:] if g is not None), None)
         if index is not None and not 1 <= index <= self.units:
             raise ModelError(f"output {name!r}: unit {index} does not exist; the chain has "
