@@ -125,3 +125,12 @@ def test_paper_formulation_load_limits():
                                                    "load.stiffness=1 N/m"]), "paper")
     with pytest.raises(ModelError, match="no such load coordinate"):
         linearize(designs.paper_prototype()).output_vector("load_1")
+
+
+def test_snap_through_names_the_right_unit():
+    from cellact.analysis.signals import chirp
+
+    d = designs.load("flapping_wing", ["damping.ratio=0.002"])
+    sim = simulate(d, chirp(0.3, 10.0, 60.0, 0.0, 50.0), 0.3, 2000, linear=False)
+    flat = [w for w in sim.warnings if "passed flat" in w]
+    assert flat and all(w.startswith("unit 1 ") for w in flat)

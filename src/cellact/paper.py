@@ -7,7 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["PaperValue", "PaperModes", "PROTOTYPE_STATICS", "PROTOTYPE_MODES"]
+__all__ = ["PaperValue", "PaperModes", "PaperFlapping", "PROTOTYPE_STATICS", "PROTOTYPE_MODES",
+           "FLAPPING"]
 
 
 @dataclass(frozen=True)
@@ -52,3 +53,18 @@ class PaperModes:
 
 #: Frequencies of ΔR4/F0 for the prototype.
 PROTOTYPE_MODES = PaperModes()
+
+
+@dataclass(frozen=True)
+class PaperFlapping:
+    """First-mode frequencies of the flapping system for m_w halved, nominal and doubled
+    (Sec. V-B, Figs. 10-11), Hz; the paper's half mass is 0.22 g."""
+
+    wing_masses: tuple[float, float, float] = (0.22e-3, 0.45e-3, 0.9e-3)
+    theory: tuple[float, float, float] = (43.1, 32.8, 23.5)
+    measured: tuple[float, float, float] = (41.0, 32.0, 25.0)
+    source: str = "Sec. V-B"
+
+
+#: The resonance-tuning experiment.
+FLAPPING = PaperFlapping()

@@ -209,7 +209,7 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
 
 def _warnings(design: Design, model: ChainModel, t: Array, z: Array) -> tuple[str, ...]:
     """What the nonlinear run did that the real actuator would not survive."""
-    tops = z[:, 0::2]
+    tops = z[:, 0:2 * model.n:2]
     d = tops - np.hstack([np.zeros((len(z), 1)), tops[:, :-1]])
     sin_t = math.sin(model.p.theta0) + d / (2 * model.p.l1)
     out = []

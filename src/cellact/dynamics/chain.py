@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 from scipy.linalg.lapack import dpbsv as _pbsv
 from scipy.optimize import brentq
 
+from cellact.design.load import LoadNetwork
 from cellact.dynamics.parameters import UnitParameters
 from cellact.errors import ModelError
 

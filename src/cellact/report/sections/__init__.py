@@ -1,7 +1,7 @@
 """The report's sections, in order. A new section is a module here and a line in SECTIONS."""
 
-from cellact.report.sections import design, frequency, modes, response, statics
+from cellact.report.sections import design, frequency, loads, modes, response, statics
 
-SECTIONS = (design, statics, modes, frequency, response)
+SECTIONS = (design, statics, modes, frequency, response, loads)
 
 __all__ = ["SECTIONS"]

@@ -44,7 +44,8 @@ def build(context: Context) -> Section:
     for result in context.modes.values():
         section.blocks.append(modes_table(result))
     derived = context.modes.get("derived")
-    if design.chain.units == 1 and derived is not None and len(derived.natural_frequencies_hz) >= 2:
+    if (design.chain.units == 1 and design.load is None and derived is not None
+            and len(derived.natural_frequencies_hz) >= 2):
         section.blocks.append(paper_modes_table(context.modes))
         zero = derived.zeros_hz[0] if len(derived.zeros_hz) else float("nan")
         rm, rk = required_m11_k11(context.linear_models["derived"],
