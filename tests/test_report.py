@@ -37,7 +37,7 @@ def test_report_writes_its_files(report_dir):
 def test_report_summary(report_dir):
     summary = json.loads((report_dir / "summary.json").read_text())
     assert summary["sections"] == ["design", "statics", "modes", "frequency_response",
-                                   "chirp_response"]
+                                   "chirp_response", "load"]
     assert summary["design"]["name"] == "paper prototype"
     assert summary["statics"]["free_displacement"]["kinematic"] == pytest.approx(
         2.50764867097e-3, rel=1e-10)
