@@ -117,3 +117,4 @@ def report(file: FileArg = None, set_: SetOpt = None,
 
 from cellact.cli import design_tools as _design_tools  # noqa: E402,F401  (registers its commands)
 from cellact.cli import dynamics as _dynamics  # noqa: E402,F401  (registers its commands)
+from cellact.cli import control_loops as _control_loops  # noqa: E402,F401  (registers commands)
