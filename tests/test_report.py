@@ -37,7 +37,7 @@ def test_report_writes_its_files(report_dir):
 def test_report_summary(report_dir):
     summary = json.loads((report_dir / "summary.json").read_text())
     assert summary["sections"] == ["design", "statics", "modes", "frequency_response",
-                                   "chirp_response", "load"]
+                                   "chirp_response", "load", "servo", "resonant_drive"]
     assert summary["design"]["name"] == "paper prototype"
     assert summary["statics"]["free_displacement"]["kinematic"] == pytest.approx(
         2.50764867097e-3, rel=1e-10)
@@ -81,3 +81,16 @@ def test_report_never_overwrites_its_input(tmp_path, report_dir):
     run = _cellact("report", str(design / "d.toml"), "-o", str(design), cwd=tmp_path)
     assert run.returncode == 2 and "holds the design file" in run.stderr
     assert (design / "d.toml").exists()
+
+
+def test_flapping_report_has_the_studies(tmp_path):
+    run = _cellact("report", "flapping_wing", "-o", "out", cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    first = summary["load"]["first_mode_hz"]["derived"]
+    assert first == sorted(first, reverse=True)  # halved, nominal, doubled
+    assert summary["servo"]["paper_compensator_derived"]["stable"] is False
+    assert all(p["stable"] for p in summary["servo"]["designed"]["plants"])
+    assert summary["resonant_drive"]["amplification"] > 1
+    for name in ("wing_mass_bode", "servo_step", "resonant_drive"):
+        assert (tmp_path / "out" / "figures" / f"{name}.png").exists()

@@ -206,7 +206,7 @@ def resonant_drive(design: Design, duration: float, amplitude_v: float, wing_mas
     runs = {}
     for pll in (True, False):
         state = np.concatenate((x0, [0.0, f1[0], 0.0, 0.0]))
-        pieces = []
+        pieces: list[Array] = []
         for seg, (lo, hi) in enumerate(((0.0, change), (change, duration))):
             times = t[(t >= lo) & (t <= hi)]
             if len(times) < 2:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,16 +28,16 @@ __all__ = ["Rational", "parse_compensator", "PAPER_COMPENSATOR"]
 #: Eqs. (17)-(19): G_c = G_lf G_hf.
 PAPER_COMPENSATOR = "(30*s + 1)/s^4 * 1e9/(0.006*s + 1)^3"
 
-_TOKEN = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][+-]?\d+)?|\.\d+(?:[eE][+-]?\d+)?)|(\*\*|[-+*/^()])|(s)"
-                    r"|(\S))")
+_NUMBER = r"\d+\.?\d*(?:[eE][+-]?\d+)?|\.\d+(?:[eE][+-]?\d+)?"
+_TOKEN = re.compile(rf"\s*(?:({_NUMBER})|(\*\*|[-+*/^()])|(s)|(\S))")
 
 
 @dataclass(frozen=True)
 class Rational:
     """num(s) / den(s), coefficients highest power first."""
 
-    num: NDArray[np.float64]
-    den: NDArray[np.float64]
+    num: NDArray[Any]
+    den: NDArray[Any]
 
     def __add__(self, o: Rational) -> Rational:
         return Rational(np.polyadd(np.polymul(self.num, o.den), np.polymul(o.num, self.den)),

@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import control
 import numpy as np
@@ -108,7 +109,7 @@ def _as_factors(compensator: Rational | Factors) -> list[Rational]:
     return [compensator] if isinstance(compensator, Rational) else list(compensator)
 
 
-def _c_of(factors: list[Rational], s: NDArray[np.complex128]) -> NDArray[np.complex128]:
+def _c_of(factors: list[Rational], s: NDArray[Any]) -> NDArray[Any]:
     out = np.ones_like(s)
     for f in factors:
         out = out * f(s)
@@ -179,7 +180,7 @@ def _crossings(loop, f_lo: float, f_hi: float) -> tuple[list, list]:  # noqa: AN
     for i in np.nonzero(np.diff(turns))[0]:
         target = max(turns[i], turns[i + 1]) * 2 * math.pi - math.pi
 
-        def g(lf: float, i: int = i, target: float = target) -> float:
+        def g(lf: float, i: int = int(i), target: float = target) -> float:
             local = np.angle(at(math.exp(lf)))
             return (local - phase[i] + math.pi) % (2 * math.pi) - math.pi + phase[i] - target
 

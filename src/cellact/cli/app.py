@@ -115,6 +115,6 @@ def report(file: FileArg = None, set_: SetOpt = None,
     out.print(f"report written to {written / 'index.html'}")
 
 
+from cellact.cli import control_loops as _control_loops  # noqa: E402,F401  (registers commands)
 from cellact.cli import design_tools as _design_tools  # noqa: E402,F401  (registers its commands)
 from cellact.cli import dynamics as _dynamics  # noqa: E402,F401  (registers its commands)
-from cellact.cli import control_loops as _control_loops  # noqa: E402,F401  (registers commands)

@@ -42,8 +42,9 @@ def build(context: Context) -> Section:
         return section
     bias = design.stack.max_voltage / 2
     paper = parse_compensator(PAPER_COMPENSATOR)
-    rows = [("paper's claim", "yes", f"{PAPER_CLAIMS['gain_margin_db']:g} dB", "45°",
-             "~70 ms", "~150 ms")]
+    claim = ("paper's claim", "yes", f"{PAPER_CLAIMS['gain_margin_db']:g} dB", "45°",
+             "~70 ms", "~150 ms")
+    rows: list[tuple[str, ...]] = [claim]
     summary: dict[str, object] = {"paper_claims": PAPER_CLAIMS, "definitions": DEFINITIONS}
     for name in ("derived", "paper"):
         model = linearize(design, name, bias if name == "derived" else 0.0)
@@ -89,7 +90,8 @@ def build(context: Context) -> Section:
             section.blocks.append(f"<p class='warn'>warning: {html.escape(message)}</p>")
         section.blocks.append(Plot(
             "servo_step", "A 0.1 mm wing step with the designed compensator: linear model "
-            f"against the nonlinear model with the stack's 0-{design.stack.max_voltage:g} V limits.",
+            "against the nonlinear model with the stack's "
+            f"0-{design.stack.max_voltage:g} V limits.",
             servo_figure(results[0], run)))
         summary["designed"] = {
             "bandwidth_hz": BANDWIDTH_HZ,
