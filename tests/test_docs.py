@@ -10,13 +10,16 @@ import pytest
 from cellact.design import FlexureHinge, LumpedUnit, PZTStack, RhombusLayer
 from cellact.design.chain import Chain
 from cellact.design.drive import Damping, Drive
+from cellact.design.load import ChainLoad, FlappingWingLoad, MassLoad, SpringLoad
+from cellact.design.servo import Servo
 from cellact.design.fields import specs
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.parametrize("cls", [PZTStack, LumpedUnit, RhombusLayer, FlexureHinge, Chain,
-                                 Drive, Damping])
+                                 Drive, Damping, FlappingWingLoad, MassLoad, SpringLoad,
+                                 ChainLoad, Servo])
 def test_every_key_is_documented(cls):
     text = (ROOT / "docs" / "design-file.md").read_text()
     keys = list(specs(cls)) + list(getattr(cls, "alternate", {}).get("keys", {}))

@@ -31,7 +31,8 @@ from cellact.analysis.modes import analyze_modes
 from cellact.dynamics.linear import LinearModel
 from cellact.errors import ModelError
 
-__all__ = ["StepMetrics", "LoopAnalysis", "plant", "plant_sign", "analyze_loop", "step_metrics",
+__all__ = ["StepMetrics", "LoopAnalysis", "plant", "plant_sign", "analyze_loop", "loop_response",
+           "step_metrics",
            "design_compensator", "expand", "DEFINITIONS"]
 
 DEFINITIONS = {
@@ -250,6 +251,14 @@ def _analyze(p: _Plant, factors: list[Rational], with_step: bool, input: str,
         phase_margins_deg=tuple(pm for _, pm in gains), crossover_hz=tuple(f for f, _ in gains),
         step=step, time=t, response=y,
     )
+
+
+def loop_response(model: LinearModel, compensator: Rational | Factors, frequency_hz: NDArray,
+                  input: str = "force", output: str = "output") -> NDArray[np.complex128]:
+    """L(j2πf) = sign · C · P, the loop as analysed (negative feedback), (nfreqs,)."""
+    p = _Plant(model, input, output)
+    f = np.asarray(frequency_hz, dtype=float)
+    return p.sign * _c_of(_as_factors(compensator), 2j * np.pi * f) * p(f)
 
 
 def analyze_loop(model: LinearModel, compensator: Rational | Factors, input: str = "force",

@@ -50,6 +50,8 @@ def servo(
     step: Annotated[str, typer.Option(help="Step of the nonlinear closed-loop run.")] = "0.1 mm",
     figure: Annotated[Path | None, typer.Option(help="Write the step responses (.png/.svg).")]
     = None,
+    loop_figure: Annotated[Path | None, typer.Option(
+        help="Write the loop's Bode and Nyquist plots (.png/.svg).")] = None,
 ) -> None:
     """Loop analysis of a compensator (margins at every crossover, stability, step metrics),
     or its design for a bandwidth and margins; then a closed-loop step on the nonlinear
@@ -63,9 +65,14 @@ def servo(
     from cellact.report.tables import Table
 
     design = read_design(file, set_)
+    if design.servo is not None:
+        compensator = compensator or (None if design_ else design.servo.compensator)
+        input = design.servo.input if input == "force" else input
+        output = output or design.servo.output or None
     out_name = output or _default_output(design)
-    if figure is not None:
-        _check_figure(figure)
+    for path in (figure, loop_figure):
+        if path is not None:
+            _check_figure(path)
     bias = design.stack.max_voltage / 2
     if design_:
         if compensator is not None:
@@ -92,6 +99,15 @@ def servo(
                      output=out_name) if results[0].stable else None
     if figure is not None:
         _save(servo_figure(results[0], run), figure)
+    if loop_figure is not None:
+        from cellact.analysis.frequency import log_grid
+        from cellact.analysis.servo import loop_response
+        from cellact.plots.control import loop_figure as draw_loop
+
+        grid = log_grid(0.01, 1000.0, 3000)
+        model = linearize(design, formulation, bias if formulation == "derived" else 0.0)
+        _save(draw_loop(grid, loop_response(model, factors, grid, input, out_name), results[0],
+                        f"{out_name}/{input}"), loop_figure)
     if json:
         from cellact.analysis.servo import expand
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from cellact.design.drive import Damping, Drive
 from cellact.design.fields import check_fields, count
 from cellact.design.load import Load
+from cellact.design.servo import Servo
 from cellact.design.lumped import LumpedUnit
 from cellact.design.rhombus import RhombusLayer
 from cellact.design.stack import PZTStack
@@ -45,6 +46,7 @@ class Design:
     damping: Damping = field(default_factory=Damping)
     description: str = ""
     load: Load | None = None
+    servo: Servo | None = None
 
     def __post_init__(self) -> None:
         if not self.layers:

@@ -17,8 +17,8 @@ from typing import Any
 from cellact.errors import DesignError
 from cellact.units import KINDS, format_quantity
 
-__all__ = ["Spec", "quantity", "quantities", "count", "choice", "number", "part", "specs",
-           "check_fields"]
+__all__ = ["Spec", "quantity", "quantities", "count", "choice", "number", "text", "part",
+           "specs", "check_fields"]
 
 _RANGES = {
     "positive": "greater than zero",
@@ -94,6 +94,12 @@ def number(doc: str, symbol: str = "", *, check: str | None = "nonnegative",
                              metadata={"spec": Spec(doc, None, symbol, check, "number")})
 
 
+def text(doc: str, *, default: Any = dataclasses.MISSING) -> Any:
+    """A string (a compensator expression)."""
+    return dataclasses.field(default=default,
+                             metadata={"spec": Spec(doc, None, "", None, "text")})
+
+
 def part(doc: str, *, default: Any = dataclasses.MISSING) -> Any:
     """A nested design object (a sub-table in the file)."""
     return dataclasses.field(default=default,
@@ -121,6 +127,9 @@ def check_fields(obj: object) -> None:
         if spec.role == "count":
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise DesignError(f"{name} = {value!r}: expected a positive whole number")
+        elif spec.role == "text":
+            if not isinstance(value, str):
+                raise DesignError(f"{name} = {value!r}: expected a string")
         elif spec.role == "choice":
             if value not in spec.choices:
                 raise DesignError(

@@ -22,6 +22,7 @@ from cellact.design.drive import Damping, Drive
 from cellact.design.fields import Spec, specs
 from cellact.design.flexure import FlexureHinge
 from cellact.design.load import LOAD_KINDS
+from cellact.design.servo import Servo
 from cellact.design.lumped import LumpedUnit
 from cellact.design.rhombus import RhombusLayer
 from cellact.design.stack import PZTStack
@@ -124,9 +125,10 @@ def _deep_copy(table: dict[str, Any]) -> dict[str, Any]:
 def design_from_table(table: dict[str, Any]) -> Design:
     """Build a :class:`Design` from a parsed TOML table (values with unit strings)."""
     layer_keys = {int(m.group(1)): k for k in table if (m := _LAYER_KEY.match(k))}
-    known = [*_TOP_KEYS, "load", *(f"layer{n}" for n in range(1, len(layer_keys) + 2))]
+    known = [*_TOP_KEYS, "load", "servo", *(f"layer{n}" for n in range(1, len(layer_keys) + 2))]
     for key in table:
-        if key not in _TOP_KEYS and key != "load" and key not in layer_keys.values():
+        if key not in _TOP_KEYS and key not in ("load", "servo") and \
+                key not in layer_keys.values():
             raise DesignError(_unknown(key, key, known))
     if not layer_keys:
         raise DesignError("layer1: missing; a design needs at least one layer table [layer1]")
@@ -159,9 +161,11 @@ def design_from_table(table: dict[str, Any]) -> Design:
             raise DesignError(f"load.kind = {kind!r}: expected one of "
                               f"{', '.join(map(repr, LOAD_KINDS))}")
         load = _read(LOAD_KINDS[kind], sub, "load")
+    servo = None if "servo" not in table else _read(Servo, _table(table["servo"], "servo"),
+                                                    "servo")
     try:
         return Design(name=name, description=description, layers=tuple(layers), load=load,
-                      **parts)
+                      servo=servo, **parts)
     except DesignError:
         raise
     except (TypeError, ValueError) as exc:  # pragma: no cover - guards the boundary
@@ -237,6 +241,10 @@ def _read_value(cls: type, name: str, spec: Spec, raw: Any, where: str) -> Any:
         if isinstance(raw, bool) or not isinstance(raw, (int, float)):
             raise DesignError(f"{where} = {raw!r}: expected a number without a unit")
         return float(raw)
+    if spec.role == "text":
+        if not isinstance(raw, str):
+            raise DesignError(f"{where} = {raw!r}: expected a string")
+        return raw
     if spec.role == "choice":
         if raw not in spec.choices:
             raise DesignError(f"{where} = {raw!r}: expected one of "
@@ -258,6 +266,8 @@ def design_to_table(design: Design) -> dict[str, Any]:
         table[key] = _write(getattr(design, key))
     if design.load is not None:
         table["load"] = {"kind": design.load.kind, **_write(design.load)}
+    if design.servo is not None:
+        table["servo"] = _write(design.servo)
     return table
 
 

@@ -6,12 +6,13 @@ import html
 
 from cellact.analysis.closed_loop import servo_step
 from cellact.analysis.compensator import PAPER_COMPENSATOR, parse_compensator
-from cellact.analysis.servo import DEFINITIONS, analyze_loop, design_compensator
+from cellact.analysis.frequency import log_grid
+from cellact.analysis.servo import DEFINITIONS, analyze_loop, design_compensator, loop_response
 from cellact.design.load import FlappingWingLoad
 from cellact.design.paths import with_values
 from cellact.dynamics.formulations import linearize
 from cellact.errors import ModelError
-from cellact.plots.control import servo_figure
+from cellact.plots.control import loop_figure, servo_figure
 from cellact.report.builder import Context, Plot, Section
 from cellact.report.tables import Table
 
@@ -46,10 +47,17 @@ def build(context: Context) -> Section:
              "~70 ms", "~150 ms")
     rows: list[tuple[str, ...]] = [claim]
     summary: dict[str, object] = {"paper_claims": PAPER_CLAIMS, "definitions": DEFINITIONS}
+    grid = log_grid(0.01, 1000.0, 3000)
     for name in ("derived", "paper"):
         model = linearize(design, name, bias if name == "derived" else 0.0)
         r = analyze_loop(model, paper, "force", "load_1")
         rows.append(_row(f"paper's G_c, {name} formulation", r))
+        if name == "derived":
+            loop_plot = Plot("paper_loop", "The paper's compensator on the derived model: Bode "
+                             "plot of the loop with its gain (green) and phase (red) crossovers, "
+                             "and its Nyquist plot.",
+                             loop_figure(grid, loop_response(model, paper, grid, "force",
+                                                             "load_1"), r, "paper's G_c"))
         summary[f"paper_compensator_{name}"] = {
             "stable": r.stable, "gain_margins_db": list(r.gain_margins_db),
             "phase_margins_deg": list(r.phase_margins_deg), "crossover_hz": list(r.crossover_hz),
@@ -72,6 +80,7 @@ def build(context: Context) -> Section:
     for label, r in zip(("designed, nominal", "designed, wing mass halved",
                          "designed, wing mass doubled"), results, strict=False):
         rows.append(_row(label, r))
+    section.blocks.append(loop_plot)
     section.blocks.append(Table(
         "Margins at every crossover, stability from the closed-loop poles, step metrics",
         ("compensator / plant", "stable", "gain margins", "phase margins", "rise (10-90 %)",
@@ -85,6 +94,11 @@ def build(context: Context) -> Section:
             "damping, higher bandwidths lose the gain margin at the wing resonance: the "
             "paper's 70 ms rise time needs the damping of the real flexures (Sec. V-D: coat "
             "them with lossy polymer) or phase stabilisation tuned to a known load.</p>")
+        nominal = linearize(design, bias_voltage=bias)
+        section.blocks.append(Plot(
+            "designed_loop", "The designed compensator: Bode and Nyquist plots of the loop.",
+            loop_figure(grid, loop_response(nominal, factors, grid, "force", "load_1"),
+                        results[0], "designed C(s)")))
         run = servo_step(design, factors, 1e-4, 1.5, input="force", output="load_1")
         for message in run.warnings:
             section.blocks.append(f"<p class='warn'>warning: {html.escape(message)}</p>")
