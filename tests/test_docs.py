@@ -10,9 +10,9 @@ import pytest
 from cellact.design import FlexureHinge, LumpedUnit, PZTStack, RhombusLayer
 from cellact.design.chain import Chain
 from cellact.design.drive import Damping, Drive
+from cellact.design.fields import specs
 from cellact.design.load import ChainLoad, FlappingWingLoad, MassLoad, SpringLoad
 from cellact.design.servo import Servo
-from cellact.design.fields import specs
 
 ROOT = Path(__file__).resolve().parents[1]
 

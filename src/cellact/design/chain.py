@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 from cellact.design.drive import Damping, Drive
 from cellact.design.fields import check_fields, count
 from cellact.design.load import Load
-from cellact.design.servo import Servo
 from cellact.design.lumped import LumpedUnit
 from cellact.design.rhombus import RhombusLayer
+from cellact.design.servo import Servo
 from cellact.design.stack import PZTStack
 from cellact.errors import DesignError
 

@@ -22,9 +22,9 @@ from cellact.design.drive import Damping, Drive
 from cellact.design.fields import Spec, specs
 from cellact.design.flexure import FlexureHinge
 from cellact.design.load import LOAD_KINDS
-from cellact.design.servo import Servo
 from cellact.design.lumped import LumpedUnit
 from cellact.design.rhombus import RhombusLayer
+from cellact.design.servo import Servo
 from cellact.design.stack import PZTStack
 from cellact.errors import DesignError, DesignFileError
 from cellact.units import format_si, parse_quantity
