@@ -37,7 +37,8 @@ def test_report_writes_its_files(report_dir):
 def test_report_summary(report_dir):
     summary = json.loads((report_dir / "summary.json").read_text())
     assert summary["sections"] == ["design", "statics", "modes", "frequency_response",
-                                   "chirp_response", "load", "servo", "resonant_drive"]
+                                   "chirp_response", "load", "servo", "resonant_drive",
+                                   "identification"]
     assert summary["design"]["name"] == "paper prototype"
     assert summary["statics"]["free_displacement"]["kinematic"] == pytest.approx(
         2.50764867097e-3, rel=1e-10)
@@ -79,7 +80,7 @@ def test_report_never_overwrites_its_input(tmp_path, report_dir):
 
     (design / "d.toml").write_text(designs.path("paper_prototype").read_text())
     run = _cellact("report", str(design / "d.toml"), "-o", str(design), cwd=tmp_path)
-    assert run.returncode == 2 and "holds the design file" in run.stderr
+    assert run.returncode == 2 and "holds the input file" in run.stderr
     assert (design / "d.toml").exists()
 
 

@@ -13,6 +13,7 @@ __all__ = [
     "DesignError",
     "DesignFileError",
     "ModelError",
+    "DataError",
 ]
 
 
@@ -30,3 +31,7 @@ class DesignFileError(OSError, CellactError):
 
 class ModelError(ValueError, CellactError):
     """A model was asked for something its inputs cannot give."""
+
+
+class DataError(ValueError, CellactError):
+    """Measured data cannot be used: unreadable, NaN, uneven time, clipped, too short."""

@@ -96,13 +96,23 @@ def report(file: FileArg = None, set_: SetOpt = None,
            output: Annotated[Path, typer.Option("-o", "--output",
                                                 help="Folder to write the report into.")] = Path(
                "report"),
+           data: Annotated[Path | None, typer.Option(
+               help="Measured data (.csv, .tdms, .lvm, .uff) to fit the model to.")] = None,
+           fit: Annotated[str, typer.Option(help="Parameters to fit to --data.")] = "k_x,k_y",
+           time: Annotated[str | None, typer.Option(help="Time column of --data.")] = None,
+           input: Annotated[str | None, typer.Option(help="Input column of --data.")] = None,
+           data_output: Annotated[str | None, typer.Option(
+               "--data-output", help="Output column of --data.")] = None,
            ) -> None:
     """Write the HTML report, its figures (PNG and SVG) and summary.json."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from cellact.report.builder import write_report
+    from cellact.measure.readers import Columns
+    from cellact.report.builder import MeasuredData, write_report
 
     design = read_design(file, set_)
+    measured = None if data is None else MeasuredData(
+        data, Columns(time, input, data_output), tuple(p for p in fit.split(",") if p.strip()))
     source = None if file is None or not Path(file).exists() else Path(file)
     with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
                   console=err, transient=True) as progress:
@@ -111,10 +121,11 @@ def report(file: FileArg = None, set_: SetOpt = None,
         def step(name: str, done: int, total: int) -> None:
             progress.update(task, description=f"report: {name}", completed=done, total=total)
 
-        written = write_report(design, output, source=source, progress=step)
+        written = write_report(design, output, source=source, data=measured, progress=step)
     out.print(f"report written to {written / 'index.html'}")
 
 
 from cellact.cli import control_loops as _control_loops  # noqa: E402,F401  (registers commands)
 from cellact.cli import design_tools as _design_tools  # noqa: E402,F401  (registers its commands)
 from cellact.cli import dynamics as _dynamics  # noqa: E402,F401  (registers its commands)
+from cellact.cli import identify as _identify  # noqa: E402,F401  (registers its commands)

@@ -29,7 +29,7 @@ from cellact.errors import DesignFileError, ModelError
 from cellact.report.tables import Table
 from cellact.statics.performance import StaticsResult, analyze_statics
 
-__all__ = ["Context", "Section", "Plot", "write_report", "render_table"]
+__all__ = ["Context", "MeasuredData", "Section", "Plot", "write_report", "render_table"]
 
 
 @dataclass(frozen=True)
@@ -51,11 +51,21 @@ class Section:
     summary: dict[str, Any] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class MeasuredData:
+    """Measured data for the report: a file, its columns, the parameters to fit."""
+
+    path: Path
+    columns: Any = None
+    fit: tuple[str, ...] = ("k_x", "k_y")
+
+
 class Context:
     """The design and the analyses of it, each computed once for all sections."""
 
-    def __init__(self, design: Design) -> None:
+    def __init__(self, design: Design, data: MeasuredData | None = None) -> None:
         self.design = design
+        self.data = data
 
     @cached_property
     def statics(self) -> StaticsResult:
@@ -136,6 +146,7 @@ def _render(design: Design, sections: list[Section], plots_html: dict[str, str])
 
 
 def write_report(design: Design, output: str | Path, *, source: Path | None = None,
+                 data: MeasuredData | None = None,
                  progress: Callable[[str, int, int], None] | None = None) -> Path:
     """Write the report of ``design`` into the folder ``output``.
 
@@ -153,10 +164,12 @@ def write_report(design: Design, output: str | Path, *, source: Path | None = No
 
     output = Path(output)
     _check_output(output, source)
+    if data is not None:
+        _check_output(output, data.path)
     output.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{output.name}-", dir=output.parent))
     try:
-        context = Context(design)
+        context = Context(design, data)
         sections: list[Section] = []
         total = len(SECTIONS) + 1
         for i, module in enumerate(SECTIONS):
@@ -206,5 +219,5 @@ def _check_output(output: Path, source: Path | None) -> None:
                               "choose another -o")
     if source is not None and output.exists():
         if source.resolve().is_relative_to(output.resolve()):
-            raise DesignFileError(f"{output}: holds the design file {source}; the report would "
+            raise DesignFileError(f"{output}: holds the input file {source}; the report would "
                                   "replace it; choose another -o")

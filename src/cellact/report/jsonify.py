@@ -93,3 +93,24 @@ def modes_json(result: ModesResult) -> dict[str, Any]:
                    "shape": m.shape.tolist(), "shape_coordinates": "phi_1, y_p1, ..."}
                   for m in result.modes],
     }
+
+
+def fit_json(result, modal) -> dict[str, Any]:  # noqa: ANN001
+    """A physical fit and its modal cross-check, in SI."""
+    return {
+        "parameters": {name: {"value": v, "ci95_low": lo, "ci95_high": hi, "initial": x0}
+                       for name, v, (lo, hi), x0 in zip(result.names, result.values,
+                                                        result.ci95, result.initial,
+                                                        strict=True)},
+        "correlation": result.correlation.tolist(),
+        "residual_rms": result.residual_rms,
+        "natural_frequencies_hz": result.natural_frequencies_after_hz.tolist(),
+        "natural_frequencies_before_hz": result.natural_frequencies_before_hz.tolist(),
+        "measured_peaks_hz": result.measured_peaks_hz.tolist(),
+        "modal_fit": {"natural_frequencies_hz": modal.natural_frequencies_hz.tolist(),
+                      "damping_ratios": modal.damping_ratios.tolist(),
+                      "zeros_hz": modal.zeros_hz.tolist(),
+                      "relative_error": modal.relative_error},
+        "evaluations": result.evaluations,
+        "seconds": result.seconds,
+    }

@@ -231,3 +231,42 @@ def paper_modes_table(results: dict[str, ModesResult]) -> Table:
     return Table("The paper's frequencies and this model's",
                  ("", "paper, theory", "paper, measured", *(f"this model, {n}" for n in results)),
                  tuple(rows), note="Paper values from Sec. IV-B. See the text for why they differ.")
+
+
+def fit_table(result, modal) -> list[Table]:  # noqa: ANN001
+    """Fitted parameters with intervals, and frequencies before/after next to the data."""
+    from cellact.design.paths import field_at
+
+    rows = []
+    for name, x0, v, (lo, hi) in zip(result.names, result.initial, result.values, result.ci95,
+                                     strict=True):
+        _, spec = field_at(result.design, name)
+        kind = spec.kind
+
+        def fmt(x: float, kind: str | None = kind) -> str:
+            return f"{x:.5g}" if kind is None else show(x, kind, 5)
+
+        rows.append((name, fmt(x0), fmt(v), f"{fmt(lo)} – {fmt(hi)}"))
+    params = Table("Fitted parameters", ("parameter", "start", "fitted", "95 % interval"),
+                   tuple(rows),
+                   note=f"weighted residual (rms) {result.residual_rms:.3g}; "
+                        f"{result.evaluations} model evaluations in {result.seconds:.2g} s. "
+                        "Correlation: " + "; ".join(
+                            f"{a}–{b} {result.correlation[i, j]:+.2f}"
+                            for i, a in enumerate(result.names)
+                            for j, b in enumerate(result.names) if j > i))
+    n = max(len(result.natural_frequencies_after_hz), len(modal.natural_frequencies_hz))
+
+    def col(values, k, fmt="{:.4g} Hz"):  # noqa: ANN001, ANN202
+        return fmt.format(values[k]) if k < len(values) else "—"
+
+    freq_rows = tuple((str(k + 1), col(result.natural_frequencies_before_hz, k),
+                       col(result.natural_frequencies_after_hz, k),
+                       col(modal.natural_frequencies_hz, k),
+                       col(modal.damping_ratios, k, "{:.3g}"),
+                       col(result.measured_peaks_hz, k)) for k in range(n))
+    freqs = Table("Natural frequencies", ("mode", "design", "fitted model", "modal fit",
+                                          "modal damping", "measured peaks"), freq_rows,
+                  note="Zeros by the modal fit: "
+                       + (", ".join(f"{z:.4g} Hz" for z in modal.zeros_hz) or "none"))
+    return [params, freqs]

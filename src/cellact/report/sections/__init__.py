@@ -3,6 +3,7 @@
 from cellact.report.sections import (
     design,
     frequency,
+    identification,
     loads,
     modes,
     resonance,
@@ -11,6 +12,7 @@ from cellact.report.sections import (
     statics,
 )
 
-SECTIONS = (design, statics, modes, frequency, response, loads, servo, resonance)
+SECTIONS = (design, statics, modes, frequency, response, loads, servo, resonance,
+            identification)
 
 __all__ = ["SECTIONS"]

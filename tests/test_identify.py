@@ -1,0 +1,266 @@
+"""Identification: reading records, FRF estimation, fitting the model, the modal fit."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from cellact import designs
+from cellact.analysis.fit import fit_model
+from cellact.analysis.frequency import frequency_response, log_grid
+from cellact.analysis.modal_fit import modal_fit
+from cellact.analysis.signals import chirp
+from cellact.analysis.simulate import simulate
+from cellact.dynamics.formulations import linearize
+from cellact.errors import DataError, ModelError
+from cellact.measure.frf import estimate_frf
+from cellact.measure.readers import Columns, read_record
+from cellact.measure.records import FRFRecord, TimeRecord
+
+TRUE = {"layer2.k_x": 15e3, "layer2.k_y": 3.5e3}
+SETS = ["damping.ratio=0.03"]
+FS = 2000.0
+
+
+@pytest.fixture(scope="module")
+def synthetic():
+    """The experiment's chirp (0.3-500 Hz, 0-50 V) through the model with known k_x, k_y,
+    sampled at 2 kHz, with 2 µm of sensor noise, a 0.4 mm offset and 1 µm resolution."""
+    true = designs.load("paper_prototype", [*SETS, "layer2.k_x=15 N/mm", "layer2.k_y=3.5 N/mm"])
+    sim = simulate(true, chirp(8.0, 0.3, 500.0, 0.0, 50.0), 8.0, FS, linear=True)
+    rng = np.random.default_rng(7)
+    y = sim.linear["output"] + 0.4e-3 + rng.normal(0.0, 2e-6, len(sim.time))
+    y = np.round(y / 1e-6) * 1e-6
+    return sim.time, sim.voltage, y
+
+
+def _csv(path, t, v, y):
+    rows = ["time [ms],voltage [V],displacement [um]"]
+    rows += [f"{a * 1e3:.6f},{b:.6f},{c * 1e6:.3f}" for a, b, c in zip(t, v, y, strict=True)]
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def test_csv_units_from_the_header(tmp_path, synthetic):
+    t, v, y = synthetic
+    rec = read_record(_csv(tmp_path / "d.csv", t, v, y))
+    assert isinstance(rec, TimeRecord)
+    assert rec.sample_rate == pytest.approx(FS, rel=1e-6)
+    assert rec.output == pytest.approx(y, abs=1e-9)
+    assert rec.output_name == "displacement [um]"
+
+
+def test_tdms_with_channels_at_different_rates(tmp_path, synthetic):
+    from nptdms import ChannelObject, TdmsWriter
+
+    t, v, y = synthetic
+    path = tmp_path / "d.tdms"
+    with TdmsWriter(path) as w:
+        w.write_segment([
+            ChannelObject("rig", "Voltage", v, properties={"wf_increment": 1 / FS,
+                                                           "unit_string": "V"}),
+            ChannelObject("rig", "Displacement", y[::2] * 1e3,
+                          properties={"wf_increment": 2 / FS, "unit_string": "mm"}),
+        ])
+    rec = read_record(path)
+    assert rec.sample_rate == pytest.approx(FS, rel=1e-9)
+    frf = estimate_frf(rec, fmin=1.0, fmax=400.0)
+    model = frequency_response(linearize(designs.load("paper_prototype", [
+        *SETS, "layer2.k_x=15 N/mm", "layer2.k_y=3.5 N/mm"])), frf.frequency_hz,
+        markers=False).response[0]
+    ok = frf.coherence > 0.9
+    assert np.median(np.abs(frf.response[ok] / model[ok] - 1)) < 0.05
+
+
+def test_lvm(tmp_path, synthetic):
+    t, v, y = synthetic
+    header = ("LabVIEW Measurement\nWriter_Version\t2\nSeparator\tTab\nDecimal_Separator\t.\n"
+              "***End_of_Header***\n\nChannels\t2\nSamples\t{n}\t{n}\n***End_of_Header***\n")
+    body = "X_Value\tVoltage\tDisplacement\tComment\n"
+    body += "\n".join(f"{a:.6f}\t{b:.6f}\t{c:.9f}" for a, b, c in zip(t, v, y, strict=True))
+    path = tmp_path / "d.lvm"
+    path.write_text(header.format(n=len(t)) + body + "\n")
+    rec = read_record(path)
+    assert rec.input == pytest.approx(v, abs=1e-6)
+    assert rec.output == pytest.approx(y, abs=1e-9)
+
+
+def test_uff_time_records_and_frf(tmp_path, synthetic):
+    import pyuff
+
+    t, v, y = synthetic
+    common = {"rsp_node": 1, "rsp_dir": 1, "ref_node": 1, "ref_dir": 1,
+              "abscissa_spec_data_type": 17, "ordinate_spec_data_type": 0,
+              "orddenom_spec_data_type": 0, "z_axis_spec_data_type": 0}
+    path = tmp_path / "d.uff"
+    uff = pyuff.UFF(str(path))
+    for name, data in (("voltage", v), ("displacement", y)):
+        uff.write_sets(pyuff.prepare_58(func_type=1, id1=name, data=data, x=t,
+                                        abscissa_spacing=1, abscissa_inc=1 / FS,
+                                        abscissa_min=0.0, **common), mode="add")
+    rec = read_record(path)
+    assert isinstance(rec, TimeRecord) and rec.output == pytest.approx(y, abs=1e-9)
+    f = log_grid(1, 400, 200)
+    h = frequency_response(linearize(designs.paper_prototype()), f, markers=False).response[0]
+    frf_path = tmp_path / "frf.uff"
+    pyuff.UFF(str(frf_path)).write_sets(pyuff.prepare_58(
+        func_type=4, id1="H", data=h, x=f, abscissa_spacing=0, abscissa_inc=0.0,
+        abscissa_min=1.0, **common), mode="add")
+    frf = read_record(frf_path)
+    assert isinstance(frf, FRFRecord) and frf.response == pytest.approx(h, rel=1e-6)
+
+
+def test_h1_of_a_known_system_within_its_random_error():
+    """H1 equals the transfer function within the coherence-based random error
+    ε = sqrt((1 - γ²) / (2 n_d γ²)) (Bendat & Piersol, for |H1|)."""
+    rng = np.random.default_rng(3)
+    fs, n = 1000.0, 2**17
+    x = rng.normal(size=n)
+    b, a = signal.butter(2, 80, fs=fs)  # a known linear system
+    y = signal.lfilter(b, a, x) + 0.05 * rng.normal(size=n)
+    rec = TimeRecord(np.arange(n) / fs, x, y, "random")
+    nseg = 1024
+    frf = estimate_frf(rec, fmin=2.0, fmax=300.0, segment_s=nseg / fs, overlap=0.0)
+    _, h = signal.freqz(b, a, worN=frf.frequency_hz, fs=fs)
+    n_avg = n // nseg
+    eps = np.sqrt((1 - frf.coherence) / (2 * n_avg * frf.coherence))
+    within = np.abs(np.abs(frf.response) / np.abs(h) - 1) <= 3 * eps + 1e-3
+    assert np.mean(within) > 0.98
+
+
+@pytest.fixture(scope="module")
+def measured(synthetic):
+    t, v, y = synthetic
+    return estimate_frf(TimeRecord(t, v, y, "synthetic"), fmin=1.0, segment_s=2.0)
+
+
+def test_fit_recovers_known_parameters(measured):
+    start = designs.load("paper_prototype", SETS)  # k_x = 12 N/mm, k_y = 4.3 N/mm
+    result = fit_model(start, measured, ["k_x", "k_y"])
+    for name, value, (lo, hi) in zip(result.names, result.values, result.ci95, strict=True):
+        assert lo <= TRUE[name] <= hi, (name, value, lo, hi)
+        assert value == pytest.approx(TRUE[name], rel=0.02)
+    assert result.seconds < 30
+    assert abs(result.correlation[0, 1]) < 1
+
+
+def test_modal_fit_is_exact_on_a_model_frf():
+    model = linearize(designs.load("paper_prototype", SETS))
+    f = log_grid(1, 500, 600)
+    h = frequency_response(model, f, markers=False).response[0]
+    r = modal_fit(FRFRecord(f, h, "exact"), 2)
+    assert r.natural_frequencies_hz == pytest.approx([40.994337, 291.621674], rel=1e-7)
+    assert r.damping_ratios == pytest.approx([0.03, 0.03], rel=1e-6)
+    assert r.zeros_hz == pytest.approx([134.734475], rel=1e-7)
+
+
+def test_unidentifiable_parameters_say_so(measured):
+    with pytest.raises(ModelError, match="cannot be told apart|not identifiable"):
+        fit_model(designs.load("paper_prototype", SETS), measured, ["k_x", "layer2.body_width"])
+
+
+def test_non_convergence_says_so(measured, monkeypatch):
+    import cellact.analysis.fit as fit_mod
+
+    real = fit_mod.least_squares
+
+    def capped(*args, **kwargs):
+        result = real(*args, **{**kwargs, "max_nfev": 2})
+        return result
+
+    monkeypatch.setattr(fit_mod, "least_squares", capped)
+    with pytest.raises(ModelError, match="did not converge"):
+        fit_model(designs.load("paper_prototype", SETS), measured, ["k_x", "k_y"])
+
+
+def _write(tmp_path, text, name="d.csv"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+GOOD = "".join(f"{i / 1000:.3f},{math.sin(i / 10):.6f},{math.cos(i / 7) * 1e-3:.9f}\n"
+               for i in range(4000))
+HEAD = "time [s],voltage [V],displacement [m]\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "columns", "message"),
+    [
+        (HEAD + GOOD.replace("0.500,", "nan,", 1), None, "time has 1 NaN or infinite sample(s)"),
+        (HEAD + GOOD.replace(",0.000000,", ",inf,", 1), None,
+         "input 'voltage [V]' has 1 NaN or infinite sample(s), the first at sample 0"),
+        (HEAD + GOOD.replace("0.010,", "0.008,", 1), None, "time is not increasing"),
+        (HEAD + GOOD.replace("0.010,", "0.0095,", 1), None, "uneven time steps"),
+        (HEAD + "0,1\n0.001,2\n", None, "rows have different numbers of values"),
+        (HEAD + GOOD, Columns(output="position"), "no column 'position' for the output; the "
+         "columns are 'time [s]', 'voltage [V]', 'displacement [m]'"),
+        ("a,b,c\n" + GOOD, None, "cannot tell which column is the time"),
+        (HEAD + GOOD.replace("0.001000000\n", "x\n", 1), None, "a value is not a number"),
+        (HEAD + "".join(f"{i / 1000:.3f},{math.sin(i / 10):.6f},"
+                        f"{min(math.sin(i / 50), 0.8) * 1e-3:.9f}\n" for i in range(4000)),
+         None, "output 'displacement [m]' is clipped"),
+        (HEAD + GOOD, Columns(output_unit="N"), "expected a length"),
+    ],
+    ids=["nan time", "inf input", "time decreasing", "uneven time", "ragged rows",
+         "missing column", "unknown columns", "not a number", "clipped", "bad unit"],
+)
+def test_bad_data(tmp_path, text, columns, message):
+    with pytest.raises(DataError, match=message.replace("[", r"\[").replace("]", r"\]")
+                       .replace("(", r"\(").replace(")", r"\)")):
+        read_record(_write(tmp_path, text), columns)
+
+
+def test_record_too_short_for_the_band(tmp_path):
+    rec = read_record(_write(tmp_path, HEAD + GOOD))
+    with pytest.raises(DataError, match="too short for 0.1 Hz"):
+        estimate_frf(rec, fmin=0.1)
+
+
+def test_unknown_and_missing_files(tmp_path):
+    with pytest.raises(DataError, match="unknown data format"):
+        read_record(tmp_path / "d.xlsx")
+    with pytest.raises(DataError, match="no such data file"):
+        read_record(tmp_path / "d.csv")
+
+
+def test_cli_frf_and_fit(cli, tmp_path, synthetic):
+    t, v, y = synthetic
+    data = _csv(tmp_path / "d.csv", t, v, y)
+    run = cli("frf", str(data), "--segment", "2 s", "--fmin", "1 Hz", "-o",
+              str(tmp_path / "frf.csv"), "--figure", str(tmp_path / "frf.png"))
+    assert run.code == 0, run.stderr
+    assert (tmp_path / "frf.csv").read_text().startswith("frequency_hz,real,imag")
+    out = tmp_path / "fitted.toml"
+    run = cli("fit", "paper_prototype", str(data), "--fit", "k_x,k_y", "--set",
+              "damping.ratio=0.03", "--segment", "2 s", "-o", str(out), "--json")
+    assert run.code == 0, run.stderr
+    result = json.loads(run.stdout)
+    for name, p in result["parameters"].items():
+        assert p["ci95_low"] <= TRUE[name] <= p["ci95_high"]
+    assert len(result["natural_frequencies_hz"]) == 2 and out.exists()
+    again = cli("fit", "paper_prototype", str(data), "-o", str(out))
+    assert again.code == 2 and "never overwrites" in again.stderr
+    bad = cli("fit", "paper_prototype", str(tmp_path / "none.csv"))
+    assert bad.code == 2 and bad.stderr.strip() == f"error: {tmp_path / 'none.csv'}: no such " \
+                                                   "data file"
+
+
+def test_report_with_data(tmp_path, synthetic):
+    import subprocess
+    import sys
+
+    t, v, y = synthetic
+    data = _csv(tmp_path / "d.csv", t, v, y)
+    run = subprocess.run([sys.executable, "-m", "cellact", "report", "--set",
+                          "damping.ratio=0.03", "--data", str(data), "-o", "out"],
+                         cwd=tmp_path, text=True, capture_output=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    params = summary["identification"]["parameters"]
+    assert set(params) == set(TRUE)
+    assert (tmp_path / "out" / "figures" / "fit.png").exists()
