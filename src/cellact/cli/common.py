@@ -19,7 +19,8 @@ from cellact.design.file import load_design
 from cellact.errors import CellactError
 from cellact.report.tables import Table
 
-__all__ = ["out", "err", "user_errors", "read_design", "print_table", "print_json", "warn"]
+__all__ = ["out", "err", "user_errors", "read_design", "print_table", "print_json", "warn",
+           "parse_bounds"]
 
 out = Console(highlight=False, soft_wrap=True)
 err = Console(stderr=True, highlight=False, soft_wrap=True)
@@ -53,6 +54,33 @@ def read_design(file: str | None, overrides: list[str] | None) -> Design:
     if not Path(file).exists() and file in designs.names():
         return designs.load(file, sets)
     return load_design(file, sets)
+
+
+def parse_bounds(design: Design, items: list[str],
+                 resolve: Callable[[Design, str], str] | None = None
+                 ) -> dict[str, tuple[float, float]]:
+    """``NAME=LOW..HIGH`` options, in the units of the named design value, to SI.
+
+    ``resolve`` turns a name into a key path (default: the name is the key path).
+    """
+    from cellact.design.paths import field_at
+    from cellact.errors import DesignError
+    from cellact.units import parse_quantity
+
+    out = {}
+    for item in items:
+        name, sep, rng = item.partition("=")
+        lo, dots, hi = rng.strip().strip('"').partition("..")
+        if not sep or not dots:
+            raise DesignError(f"--bounds {item!r}: expected NAME=LOW..HIGH")
+        key = resolve(design, name) if resolve else name.strip()
+        _, spec = field_at(design, key)
+        if spec.kind is None:
+            out[key] = (float(lo), float(hi))
+        else:
+            out[key] = (parse_quantity(lo, spec.kind, f"--bounds {name}"),
+                        parse_quantity(hi, spec.kind, f"--bounds {name}"))
+    return out
 
 
 def warn(messages: tuple[str, ...] | list[str]) -> None:

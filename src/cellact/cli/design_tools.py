@@ -9,7 +9,16 @@ import numpy as np
 import typer
 
 from cellact.cli.app import FileArg, JsonOpt, SetOpt, app
-from cellact.cli.common import err, out, print_json, print_table, read_design, user_errors, warn
+from cellact.cli.common import (
+    err,
+    out,
+    parse_bounds,
+    print_json,
+    print_table,
+    read_design,
+    user_errors,
+    warn,
+)
 from cellact.cli.dynamics import FormulationOpt, _check_figure, _save
 from cellact.errors import DesignError
 
@@ -89,7 +98,6 @@ def tune(
     from cellact.design.file import save_design
     from cellact.design.paths import field_at
     from cellact.report.tables import Table, show
-    from cellact.units import parse_quantity
 
     design = read_design(file, set_)
     if output_file is not None:
@@ -97,18 +105,7 @@ def tune(
             raise DesignError(f"-o {output_file}: expected a .toml file name")
         if output_file.exists():
             raise DesignError(f"-o {output_file}: exists already; choose a new file name")
-    limits = {}
-    for item in bounds or []:
-        key, sep, rng = item.partition("=")
-        lo, dots, hi = rng.strip().strip('"').partition("..")
-        if not sep or not dots:
-            raise DesignError(f"--bounds {item!r}: expected KEY=LOW..HIGH")
-        _, spec = field_at(design, key.strip())
-        if spec.kind is None:
-            limits[key.strip()] = (float(lo), float(hi))
-        else:
-            limits[key.strip()] = (parse_quantity(lo, spec.kind, f"--bounds {key}"),
-                                   parse_quantity(hi, spec.kind, f"--bounds {key}"))
+    limits = parse_bounds(design, bounds or [])
     result = run(design, [parse_target(t) for t in target or []], list(free or []), limits,
                  formulation)
     if output_file is not None:

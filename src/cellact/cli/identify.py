@@ -10,7 +10,14 @@ import numpy as np
 import typer
 
 from cellact.cli.app import JsonOpt, SetOpt, app
-from cellact.cli.common import out, print_json, print_table, read_design, user_errors
+from cellact.cli.common import (
+    out,
+    parse_bounds,
+    print_json,
+    print_table,
+    read_design,
+    user_errors,
+)
 from cellact.cli.dynamics import _check_figure, _save, option_quantity
 from cellact.errors import DataError, DesignError
 
@@ -161,7 +168,9 @@ def fit(
     columns = _record_options(time, input, output, time_unit, input_unit, output_unit)
     measured = load_frf(data, columns, fmin, fmax, segment, "hann", 0.5, "H1")
     band_list = [_band(b) for b in bands or []]
-    limits = _bounds(design, bounds or [])
+    from cellact.analysis.fit import resolve_parameter
+
+    limits = parse_bounds(design, bounds or [], resolve_parameter)
     result = fit_model(design, measured, [p for p in fit_.split(",") if p.strip()],
                        bounds=limits, bands=band_list, use_coherence=coherence,
                        objective=objective)
@@ -179,28 +188,6 @@ def fit(
             print_table(table)
         if output_file is not None:
             out.print(f"written {output_file}")
-
-
-def _bounds(design, items: list[str]) -> dict[str, tuple[float, float]]:  # noqa: ANN001
-    """``NAME=LOW..HIGH`` with the units of the named value."""
-    from cellact.analysis.fit import resolve_parameter
-    from cellact.design.paths import field_at
-    from cellact.units import parse_quantity
-
-    out = {}
-    for item in items:
-        name, sep, rng = item.partition("=")
-        lo, dots, hi = rng.strip().strip('"').partition("..")
-        if not sep or not dots:
-            raise DesignError(f"--bounds {item!r}: expected NAME=LOW..HIGH")
-        key = resolve_parameter(design, name)
-        _, spec = field_at(design, key)
-        if spec.kind is None:
-            out[key] = (float(lo), float(hi))
-        else:
-            out[key] = (parse_quantity(lo, spec.kind, f"--bounds {name}"),
-                        parse_quantity(hi, spec.kind, f"--bounds {name}"))
-    return out
 
 
 def _band(text: str) -> tuple[float, float]:

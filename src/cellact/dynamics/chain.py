@@ -118,12 +118,11 @@ class ChainModel:
         b[:, 0, 0] = mu
         b[:, 0, 1] = b[:, 1, 0] = mu * p.l1 * c
         b[:, 0, 2] = b[:, 2, 0] = p.m_p
-        b[:, 1, 1] = p.l1**2 * (p.m1 * (1 + 4 * c**2) + 2 * p.m2 + 4 * p.m4 * c**2
-                                + p.m_p * c**2) + 4 * p.I1
+        b[:, 1, 1] = self._j_const + self._j_cos2 * c**2
         b[:, 1, 2] = b[:, 2, 1] = p.m_p * p.l1 * c
         b[:, 2, 2] = p.m_p
         db[:, 0, 1] = db[:, 1, 0] = -mu * p.l1 * s
-        db[:, 1, 1] = -2 * p.l1**2 * c * s * (4 * p.m1 + 4 * p.m4 + p.m_p)
+        db[:, 1, 1] = self._dj_coef * c * s
         db[:, 1, 2] = db[:, 2, 1] = -p.m_p * p.l1 * s
         return b, db
 
@@ -309,18 +308,14 @@ class ChainModel:
                                                       np.concatenate(cols))),
                               shape=(2 * self.n, self.ndof))
 
-    def _local_maps(self, phi: Array) -> tuple[Array, Array]:
-        """E (u̇ -> w) and dE/dφ for every unit, (N, 3, 3); u = (Y_i, Y_{i+1}, y_pi)."""
-        c, s = self._cs(phi)
-        a = 2 * self.p.l1 * c
+    def _local_maps(self, phi: Array) -> Array:
+        """E (u̇ -> w) for every unit, (N, 3, 3); u = (Y_i, Y_{i+1}, y_pi)."""
+        a = 2 * self.p.l1 * self._cs(phi)[0]
         e = np.zeros((self.n, 3, 3))
-        de = np.zeros((self.n, 3, 3))
         e[:, 0, 0] = 1.0
         e[:, 1, 0], e[:, 1, 1] = -1.0 / a, 1.0 / a
         e[:, 2, 2] = 1.0
-        d_inv_a = 2 * self.p.l1 * s / a**2
-        de[:, 1, 0], de[:, 1, 1] = -d_inv_a, d_inv_a
-        return e, de
+        return e
 
     def junction_mass(self, q: Array) -> Array:
         """M_z(q) in upper banded storage, (BANDWIDTH + 1, 2N)."""
@@ -340,7 +335,7 @@ class ChainModel:
         for the unit's stroke d.
         """
         phi, _ = self.split(q)
-        e, _ = self._local_maps(phi)
+        e = self._local_maps(phi)
         k = (self.stiffness(q) + self.force_stiffness(q, f0)).diagonal()
         c, s = self._cs(phi)
         a = 2 * self.p.l1 * c
@@ -372,7 +367,7 @@ class ChainModel:
     def junction_force(self, q: Array) -> Array:
         """∂z-components of the unit sources, per newton of f0: Jᵀ ∂Q/∂f0, (2N,)."""
         phi, _ = self.split(q)
-        e, _ = self._local_maps(phi)
+        e = self._local_maps(phi)
         local_q = np.zeros((self.n, 3))
         local_q[:, 1] = -2 * self.p.l1 * self._cs(phi)[1]
         return self._assembly.vector(np.einsum("nki,nk->ni", e, local_q))
