@@ -69,7 +69,7 @@ def main() -> int:
     general = dataclasses.replace(model, cell=None)
     t_gen, (w2_gen, _) = best(lambda: natural_modes(general), 2)
     err = float(np.max(np.abs(w2_gen - w2_dense[0]) / w2_dense[0]))
-    rows.append(("all 2N modes, general banded solver", f"{n:,}", f"{t_gen * 1e3:.4g} ms", "",
+    rows.append(("all 2N modes, general path (dense eigh)", f"{n:,}", f"{t_gen * 1e3:.4g} ms", "",
                  f"eigh dense {t_dense * 1e3:.4g} ms", "", f"max rel. diff {err:.1e}"))
 
     # 2. lowest 20 modes of N = 10,000; the dense baseline is extrapolated (N^3, 8 N^2 B)
@@ -96,7 +96,7 @@ def main() -> int:
     signal = chirp(1.0, EXPERIMENT_CHIRP["f_start"], EXPERIMENT_CHIRP["f_end"],
                    EXPERIMENT_CHIRP["v_min"], EXPERIMENT_CHIRP["v_max"])
     for n, target in ((1, 1.0), (100, 30.0)):
-        design = chain(n, "rayleigh")
+        design = chain(n, "modal")
         t_sim, _ = best(lambda d=design: simulate(d, signal, 1.0, 5000, linear=False),
                         2 if n == 1 else 1)
         row("1 s chirp, nonlinear", n, t_sim, target, "")
