@@ -173,7 +173,7 @@ def _duration(r) -> float:  # noqa: ANN001
 @user_errors
 def resonate(
     file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
-    duration: Annotated[str, typer.Option(help="Length of the run.")] = "40 s",
+    duration: Annotated[str, typer.Option(help="Length of the run.")] = "60 s",
     amplitude: Annotated[str, typer.Option(help="Drive amplitude about V_max/2.")] = "0.5 V",
     wing_mass: Annotated[str | None, typer.Option(
         help="Wing mass after half the run (default: doubled).")] = None,

@@ -9,7 +9,7 @@ from cellact.report.builder import Context, Plot, Section
 from cellact.report.tables import Table
 
 TITLE = "Resonant drive"
-DURATION, AMPLITUDE = 40.0, 0.5
+DURATION, AMPLITUDE = 60.0, 0.5
 
 
 def build(context: Context) -> Section:
