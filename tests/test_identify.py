@@ -264,3 +264,47 @@ def test_report_with_data(tmp_path, synthetic):
     params = summary["identification"]["parameters"]
     assert set(params) == set(TRUE)
     assert (tmp_path / "out" / "figures" / "fit.png").exists()
+
+
+@pytest.mark.parametrize("fmt", ["csv", "tdms", "lvm", "uff"])
+def test_cli_fit_in_every_format(cli, tmp_path, synthetic, fmt):
+    """From a raw chirp record to a fitted design file, by the command line, in each format."""
+    t, v, y = synthetic
+    if fmt == "csv":
+        data = _csv(tmp_path / "d.csv", t, v, y)
+    elif fmt == "tdms":
+        from nptdms import ChannelObject, TdmsWriter
+
+        data = tmp_path / "d.tdms"
+        with TdmsWriter(data) as w:
+            w.write_segment([ChannelObject("rig", name, x, properties={
+                "wf_increment": 1 / FS, "unit_string": unit})
+                for name, x, unit in (("voltage", v, "V"), ("displacement", y * 1e6, "um"))])
+    elif fmt == "lvm":
+        data = tmp_path / "d.lvm"
+        data.write_text("LabVIEW Measurement\n***End_of_Header***\n***End_of_Header***\n"
+                        "X_Value\tvoltage\tdisplacement\n"
+                        + "\n".join(f"{a:.6f}\t{b:.6f}\t{c:.9f}"
+                                    for a, b, c in zip(t, v, y, strict=True)) + "\n")
+    else:
+        import pyuff
+
+        data = tmp_path / "d.uff"
+        common = {"rsp_node": 1, "rsp_dir": 1, "ref_node": 1, "ref_dir": 1,
+                  "abscissa_spec_data_type": 17, "ordinate_spec_data_type": 0,
+                  "orddenom_spec_data_type": 0, "z_axis_spec_data_type": 0}
+        uff = pyuff.UFF(str(data))
+        for name, x in (("voltage", v), ("displacement", y)):
+            uff.write_sets(pyuff.prepare_58(func_type=1, id1=name, data=x, x=t,
+                                            abscissa_spacing=1, abscissa_inc=1 / FS,
+                                            abscissa_min=0.0, **common), mode="add")
+    out = tmp_path / "fitted.toml"
+    run = cli("fit", "paper_prototype", str(data), "--set", "damping.ratio=0.03", "--segment",
+              "2 s", "-o", str(out), "--json")
+    assert run.code == 0, run.stderr
+    for name, p in json.loads(run.stdout)["parameters"].items():
+        assert p["ci95_low"] <= TRUE[name] <= p["ci95_high"], (fmt, name, p)
+    from cellact.design import load_design
+
+    fitted = load_design(out)
+    assert fitted.layers[1].k_x == pytest.approx(TRUE["layer2.k_x"], rel=0.03)
