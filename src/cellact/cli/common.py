@@ -20,7 +20,7 @@ from cellact.errors import CellactError
 from cellact.report.tables import Table
 
 __all__ = ["out", "err", "user_errors", "read_design", "print_table", "print_json", "warn",
-           "parse_bounds"]
+           "parse_bounds", "check_new_design_file"]
 
 out = Console(highlight=False, soft_wrap=True)
 err = Console(stderr=True, highlight=False, soft_wrap=True)
@@ -81,6 +81,19 @@ def parse_bounds(design: Design, items: list[str],
             out[key] = (parse_quantity(lo, spec.kind, f"--bounds {name}"),
                         parse_quantity(hi, spec.kind, f"--bounds {name}"))
     return out
+
+
+def check_new_design_file(path: Path | None) -> None:
+    """An output design file must be a new ``.toml``: cellact never overwrites a file."""
+    from cellact.errors import DesignError
+
+    if path is None:
+        return
+    if path.suffix.lower() != ".toml":
+        raise DesignError(f"-o {path}: expected a .toml file name")
+    if path.exists():
+        raise DesignError(f"-o {path}: exists already; cellact never overwrites a file, so "
+                          "choose a new name")
 
 
 def warn(messages: tuple[str, ...] | list[str]) -> None:

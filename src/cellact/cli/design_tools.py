@@ -10,6 +10,7 @@ import typer
 
 from cellact.cli.app import FileArg, JsonOpt, SetOpt, app
 from cellact.cli.common import (
+    check_new_design_file,
     err,
     out,
     parse_bounds,
@@ -100,11 +101,7 @@ def tune(
     from cellact.report.tables import Table, show
 
     design = read_design(file, set_)
-    if output_file is not None:
-        if output_file.suffix.lower() != ".toml":
-            raise DesignError(f"-o {output_file}: expected a .toml file name")
-        if output_file.exists():
-            raise DesignError(f"-o {output_file}: exists already; choose a new file name")
+    check_new_design_file(output_file)
     limits = parse_bounds(design, bounds or [])
     result = run(design, [parse_target(t) for t in target or []], list(free or []), limits,
                  formulation)

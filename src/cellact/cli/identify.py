@@ -11,6 +11,7 @@ import typer
 
 from cellact.cli.app import JsonOpt, SetOpt, app
 from cellact.cli.common import (
+    check_new_design_file,
     out,
     parse_bounds,
     print_json,
@@ -157,12 +158,7 @@ def fit(
     from cellact.report.tables import fit_table
 
     design = read_design(design_file, set_)
-    if output_file is not None:
-        if output_file.suffix.lower() != ".toml":
-            raise DesignError(f"-o {output_file}: expected a .toml file name")
-        if output_file.exists():
-            raise DesignError(f"-o {output_file}: exists already; the fit never overwrites a "
-                              "file")
+    check_new_design_file(output_file)
     if figure is not None:
         _check_figure(figure)
     columns = _record_options(time, input, output, time_unit, input_unit, output_unit)
