@@ -171,3 +171,22 @@ def test_suspended_mass_cannot_be_derived(tmp_path, cli):
 
 def test_case_table_is_large():
     assert len(CASES) >= 30
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [(["statics", "--points", "x"], "error (cellact statics): No such option: --points"),
+     (["nosuch"], "error (cellact): No such command 'nosuch'."),
+     (["bode", "--points", "x"], "error (cellact bode): Invalid value for '--points'"),
+     (["fit", "paper_prototype"], "error (cellact fit): Missing argument 'data'.")],
+)
+def test_usage_errors_are_one_line(args, message):
+    """The installed command (not the in-process runner): usage errors end in one line, 2."""
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-m", "cellact", *args], capture_output=True,
+                         text=True, timeout=120)
+    assert run.returncode == 2 and run.stdout == ""
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(message), run.stderr
