@@ -18,7 +18,7 @@ def main() -> None:
     user error: one line on stderr and exit status 2. ``cellact`` alone prints the help.
     """
     try:
-        result = app(standalone_mode=False)
+        result = app(prog_name="cellact", standalone_mode=False)
     except typer.Exit as exc:
         sys.exit(exc.exit_code)
     except typer.Abort:
