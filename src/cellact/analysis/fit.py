@@ -73,9 +73,15 @@ def resolve_parameter(design: Design, name: str) -> str:
 
 def peak_weights(freqs: NDArray[np.float64], response: NDArray[np.complex128],
                  decades: float = 0.5) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The paper's weighting: 1 within ``decades`` of each resonant peak, 0 elsewhere."""
+    """The paper's weighting: 1 within ``decades`` of each resonant peak, 0 elsewhere.
+
+    Peaks are maxima of log10 |H| with a prominence of half a decade, away (0.05 decade)
+    from the band's ends.
+    """
     logmag = np.log10(np.abs(response))
     peaks, _ = find_peaks(logmag, prominence=0.5)
+    edge = 10**0.05  # maxima at the band's ends are the estimate's edges, not resonances
+    peaks = peaks[(freqs[peaks] > freqs[0] * edge) & (freqs[peaks] < freqs[-1] / edge)]
     w = np.zeros_like(freqs)
     for p in peaks:
         w[np.abs(np.log10(freqs / freqs[p])) <= decades] = 1.0
