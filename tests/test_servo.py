@@ -10,8 +10,8 @@ import pytest
 
 from cellact import designs
 from cellact.analysis.closed_loop import resonant_drive, servo_step
-from cellact.analysis.compensator import PAPER_COMPENSATOR, Rational, parse_compensator
 from cellact.analysis.servo import analyze_loop, design_compensator, step_metrics
+from cellact.design.compensator import PAPER_COMPENSATOR, Rational, parse_compensator
 from cellact.design.paths import with_values
 from cellact.dynamics.formulations import linearize
 from cellact.errors import DesignError, ModelError

@@ -17,10 +17,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import odeint
 
-from cellact.analysis.compensator import Rational
 from cellact.analysis.modes import analyze_modes
 from cellact.analysis.servo import StepMetrics, _c_system, plant, plant_sign, step_metrics
 from cellact.design.chain import Design
+from cellact.design.compensator import Rational
 from cellact.design.paths import with_values
 from cellact.dynamics.chain import ChainModel
 from cellact.dynamics.formulations import chain_model, linearize

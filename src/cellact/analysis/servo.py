@@ -26,8 +26,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
-from cellact.analysis.compensator import Rational
 from cellact.analysis.modes import analyze_modes
+from cellact.design.compensator import Rational
 from cellact.dynamics.linear import LinearModel
 from cellact.errors import ModelError
 

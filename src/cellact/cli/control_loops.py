@@ -57,8 +57,8 @@ def servo(
     or its design for a bandwidth and margins; then a closed-loop step on the nonlinear
     model with the stack's voltage limits."""
     from cellact.analysis.closed_loop import servo_step
-    from cellact.analysis.compensator import PAPER_COMPENSATOR, parse_compensator
     from cellact.analysis.servo import DEFINITIONS, analyze_loop, design_compensator
+    from cellact.design.compensator import PAPER_COMPENSATOR, parse_compensator
     from cellact.design.paths import with_values
     from cellact.dynamics.formulations import linearize
     from cellact.plots.control import servo_figure

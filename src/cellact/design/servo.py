@@ -13,7 +13,7 @@ __all__ = ["Servo"]
 class Servo:
     """A compensator C(s) (a rational expression in s), and the loop it closes.
 
-    The expression is checked where the file is read (:mod:`cellact.analysis.compensator`
+    The expression is checked where the file is read (:mod:`cellact.design.compensator`
     parses it, without ``eval``).
     """
 
@@ -24,7 +24,7 @@ class Servo:
 
     def __post_init__(self) -> None:
         check_fields(self)
-        from cellact.analysis.compensator import parse_compensator
+        from cellact.design.compensator import parse_compensator
         from cellact.errors import DesignError
 
         try:

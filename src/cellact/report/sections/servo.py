@@ -5,9 +5,9 @@ from __future__ import annotations
 import html
 
 from cellact.analysis.closed_loop import servo_step
-from cellact.analysis.compensator import PAPER_COMPENSATOR, parse_compensator
 from cellact.analysis.frequency import log_grid
 from cellact.analysis.servo import DEFINITIONS, analyze_loop, design_compensator, loop_response
+from cellact.design.compensator import PAPER_COMPENSATOR, parse_compensator
 from cellact.design.load import FlappingWingLoad
 from cellact.design.paths import with_values
 from cellact.dynamics.formulations import linearize
