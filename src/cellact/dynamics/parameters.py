@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from cellact.design.chain import Design
 from cellact.design.rhombus import RhombusLayer
 from cellact.errors import ModelError
+from cellact.statics.performance import StaticsResult, analyze_statics
 
 __all__ = ["UnitParameters", "unit_parameters", "derived_force_per_volt"]
 
@@ -46,18 +47,17 @@ class UnitParameters:
         return 4 * self.m1 + 2 * self.m2 + 2 * self.m4 + self.m_p
 
 
-def derived_force_per_volt(design: Design) -> float:
+def derived_force_per_volt(design: Design, statics: StaticsResult | None = None) -> float:
     r"""f0 per volt that gives the units inside their free displacement, N/V.
 
     :math:`f_0/V = k_x \delta_{in} / (2 V_{max})`, with :math:`\delta_{in}` the free
     displacement of the units inside along the input axis at :math:`V_{max}` (the
     linear stiffness network of :mod:`cellact.statics`); see :class:`cellact.design.Drive`.
+    ``statics`` is the design's statics, when the caller has them already.
     """
-    from cellact.statics.performance import analyze_statics
-
     outer = design.outermost
     assert isinstance(outer, RhombusLayer)
-    top = analyze_statics(design).layers[-1]
+    top = (statics or analyze_statics(design)).layers[-1]
     assert top.input is not None
     return outer.k_x * abs(top.input.compliant_linear) / (2 * design.stack.max_voltage)
 
@@ -76,13 +76,12 @@ def unit_parameters(design: Design) -> UnitParameters:
                          f"layer{design.depth} is a lumped unit")
     m_p = design.suspended_masses[-1]
     assert m_p is not None
+    statics = analyze_statics(design)
     f_per_v = design.drive.force_per_volt
     if f_per_v is None:
-        f_per_v = derived_force_per_volt(design)
+        f_per_v = derived_force_per_volt(design, statics)
     viscous = design.damping.model == "viscous"
-    from cellact.statics.performance import analyze_statics
-
-    inner = analyze_statics(design).layers[-2:-1]
+    inner = statics.layers[-2:-1]
     drive_sign = 1 if not inner or inner[0].output.compliant_linear >= 0 else -1
     return UnitParameters(
         theta0=outer.theta0, l1=outer.oblique_link_length, m1=outer.oblique_link_mass,

@@ -76,10 +76,6 @@ class Strokes:
         """Apply ``f`` to every prediction."""
         return Strokes(*(f(getattr(self, p)) for p in PREDICTIONS))  # type: ignore[operator]
 
-    def as_dict(self) -> dict[str, float]:
-        """The predictions by name."""
-        return {p: getattr(self, p) for p in PREDICTIONS}
-
 
 @dataclass(frozen=True)
 class LayerStatics:
