@@ -126,4 +126,4 @@ def test_cli_sweep_and_tune(cli, tmp_path):
                 "load.wing_mass", "-o", str(tuned))
     assert again.code == 2 and "exists already" in again.stderr
     bad = cli("sweep", "--vary", "layer2.theta0=1 deg..5 deg:3", "-o", str(tmp_path / "x.csv"))
-    assert bad.code == 2 and "expected a .nc (NetCDF) file name" in bad.stderr
+    assert bad.code == 2 and "expected a .nc (NetCDF) or .zarr (Zarr) file name" in bad.stderr

@@ -14,6 +14,7 @@ __all__ = [
     "DesignFileError",
     "ModelError",
     "DataError",
+    "BackendError",
 ]
 
 
@@ -35,3 +36,8 @@ class ModelError(ValueError, CellactError):
 
 class DataError(ValueError, CellactError):
     """Measured data cannot be used: unreadable, NaN, uneven time, clipped, too short."""
+
+
+class BackendError(OSError, CellactError):
+    """Where a batch runs or is stored cannot be used: a scheduler that cannot be reached,
+    an output path that exists and is not an earlier result, a missing output folder."""

@@ -4,18 +4,23 @@ Inside cellact every number is an SI float. This module is the one place that
 knows how a quantity is written in a file (``"12 N/mm"``), which physical
 dimension each kind of field must have, and in which unit people read it
 (mm, µm, g, deg). Parsing uses pint; nothing else in the package imports it.
+
+pint is imported on the first quantity read or shown, not with this module: the design
+modules import this one, and ``cellact --help`` reads no quantity.
 """
 
 from __future__ import annotations
 
 import math
+import pickle
 from dataclasses import dataclass
 from functools import cache
-from typing import Any
-
-import pint
+from typing import TYPE_CHECKING, Any
 
 from cellact.errors import DesignError
+
+if TYPE_CHECKING:
+    import pint
 
 __all__ = ["Kind", "KINDS", "parse_quantity", "to_display", "format_quantity", "format_si"]
 
@@ -75,7 +80,17 @@ KINDS: dict[str, Kind] = {
 
 @cache
 def _registry() -> pint.UnitRegistry:
-    ureg: pint.UnitRegistry = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    import pint
+
+    ureg: pint.UnitRegistry
+    try:
+        # pint keeps its parsed definition files in the user's cache folder (":auto:", e.g.
+        # ~/.cache/pint), which makes a registry ~10x faster to build after the first run.
+        ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
+    except (OSError, EOFError, pickle.UnpicklingError):
+        # No usable cache (a folder that cannot be created or written, or a cache file cut
+        # short, as another process writes it): build the registry from pint's files instead.
+        ureg = pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
     ureg.define("micron = micrometer = µm")
     return ureg
 
@@ -117,6 +132,8 @@ def parse_quantity(raw: object, kind: str, field: str) -> float:
         raise DesignError(
             f"{field} = {raw!r}: expected {k.name} with its unit, as a string, e.g. {example}"
         )
+    import pint
+
     ureg = _registry()
     try:
         q: Any = ureg.Quantity(raw.strip())

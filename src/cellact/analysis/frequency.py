@@ -1,8 +1,15 @@
 r"""Frequency response :math:`H(j\omega) = c\,(K - \omega^2 M + j\omega C)^{-1} b`.
 
-Vectorised over frequencies and over designs (a leading batch axis): small models are
-solved as one batched dense solve, shape ``(ndesigns, nfreqs, n, n)``; large ones one
-sparse factorisation per frequency (O(N) each for the banded chain).
+Vectorised over frequencies and over designs (a leading batch axis): models of up to
+:data:`BATCHED_LIMIT` coordinates are solved as one batched dense solve, shape
+``(ndesigns, nfreqs, n, n)``. Larger ones (``docs/scaling.md``), without any n x n array:
+
+- modal superposition over every mode when that is exact: a complete modal term, or the
+  closed-form modes of a uniform chain (O(N) per frequency, all 2N modes damped);
+- otherwise one banded LU solve per frequency (O(N) each), with the damped modes of a
+  partial modal term added exactly (:func:`_banded`).
+
+Markers come from the lowest 40 modes and zeros of a long model.
 """
 
 from __future__ import annotations
@@ -13,10 +20,16 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sps
-import scipy.sparse.linalg as spl
 from numpy.typing import NDArray
+from scipy.linalg.lapack import zgbsv as _gbsv
 
-from cellact.analysis.modes import analyze_modes
+from cellact.analysis.modes import (
+    analyze_modes,
+    modal_damping_note,
+    uniform_chain_eigenvalues,
+    uniform_chain_values,
+    with_modal_damping,
+)
 from cellact.dynamics.linear import INPUTS, LinearModel
 from cellact.errors import ModelError
 
@@ -25,6 +38,10 @@ __all__ = ["FrequencyResponse", "frequency_response", "response_unit", "log_grid
 
 #: Models up to this many coordinates are solved as one batched dense solve.
 BATCHED_LIMIT = 64
+#: A sparse damping on at most this many coordinates is treated as low rank.
+_LOW_RANK = 16
+#: Frequencies x modes evaluated at once by the modal sum.
+_CHUNK = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -37,7 +54,11 @@ class FrequencyResponse:
     response : complex ndarray, (ndesigns, nfreqs)
     input, output, unit : str
     resonances_hz, antiresonances_hz : tuple of ndarray
-        Per model, the natural frequencies and zeros inside the grid.
+        Per model, the natural frequencies and zeros inside the grid (of a long model,
+        among its lowest 40).
+    notes : tuple of str
+        What the user should know about the approximation, e.g. modes that the modal
+        damping of a long chain with a load leaves undamped (``docs/scaling.md``).
     """
 
     frequency_hz: NDArray[np.float64]
@@ -47,6 +68,7 @@ class FrequencyResponse:
     unit: str
     resonances_hz: tuple[NDArray[np.float64], ...]
     antiresonances_hz: tuple[NDArray[np.float64], ...]
+    notes: tuple[str, ...] = ()
 
     @property
     def magnitude_db(self) -> NDArray[np.float64]:
@@ -88,14 +110,124 @@ def _batched(models: Sequence[LinearModel], b: NDArray, c: NDArray,
     return np.einsum("dn,dfn->df", c, x)
 
 
-def _sparse(model: LinearModel, b: NDArray, c: NDArray,
+def _superposition(model: LinearModel, b: NDArray, c: NDArray,
+                   omega: NDArray[np.float64]) -> NDArray[np.complex128] | None:
+    r"""H by modal superposition over *every* mode, or None where that is not exact or cheap.
+
+    .. math:: H = \sum_k \frac{(c\phi_k)(\phi_k^T b)}{\omega_k^2 - \omega^2
+              + 2j\zeta\omega_k\omega}
+
+    with all n modes: those of a complete modal term, or the closed-form modes of a
+    uniform chain whose b and c touch a few coordinates (their values there cost O(N) for
+    all 2N modes, :func:`~cellact.analysis.modes.uniform_chain_values`). Exact when the
+    sparse damping is zero; a sparse damping of low rank (a load's dampers) is added by
+    Woodbury's identity in modal coordinates; any other sparse damping returns None.
+    """
+    modal = model.modal_damping
+    cs = model.sparse_damping.tocoo()
+    support = np.unique(np.concatenate((cs.row, cs.col)))
+    if len(support) > _LOW_RANK:
+        return None
+    if modal is not None and modal.complete:
+        lam, phi_c, phi_b = modal.omega**2, c @ modal.shapes, b @ modal.shapes
+        rates = modal.rates
+        phi_v = modal.shapes[support]                            # (r0, K)
+    elif model.cell is not None:
+        rows = np.flatnonzero((b != 0) | (c != 0))
+        if len(rows) > _LOW_RANK:
+            return None
+        lam, kap = uniform_chain_eigenvalues(model)
+        rows = np.union1d(rows, support)
+        values = uniform_chain_values(model, lam, kap, rows)     # (rows, 2N)
+        phi_c, phi_b = c[rows] @ values, b[rows] @ values
+        phi_v = values[np.searchsorted(rows, support)]
+        ratio = 0.0 if modal is None else modal.ratio
+        rates = 2 * ratio * np.sqrt(np.clip(lam, 0.0, None))
+    else:
+        return None
+    w = omega[:, None]
+    if not len(support):  # in chunks of frequencies: O(K) memory per frequency
+        weight = phi_c * phi_b
+        step = max(1, _CHUNK // len(lam))
+        return np.concatenate([(1.0 / (lam - w[i:i + step]**2 + 1j * w[i:i + step] * rates))
+                               @ weight for i in range(0, len(omega), step)])
+    inv_d = 1.0 / (lam[None, :] - w**2 + 1j * w * rates[None, :])  # (nf, K), K small here
+    h = inv_d @ (phi_c * phi_b)
+    if len(support):
+        s_vals, s_vecs = np.linalg.eigh(_block(model.sparse_damping, support))
+        keep = np.abs(s_vals) > 1e-12 * np.max(np.abs(s_vals))
+        wv = phi_v.T @ s_vecs[:, keep]                           # (K, r)
+        cap = np.einsum("kr,fk,ks->frs", wv, inv_d, wv)
+        cap += np.eye(keep.sum()) / (1j * omega[:, None, None] * s_vals[keep][None, None, :])
+        left = (inv_d * phi_c) @ wv                              # (nf, r)
+        right = (inv_d * phi_b) @ wv
+        h = h - np.einsum("fr,fr->f", left, np.linalg.solve(cap, right[..., None])[..., 0])
+    return h
+
+
+def _block(matrix: sps.spmatrix, rows: NDArray) -> NDArray[np.float64]:
+    """The dense block of a sparse matrix on ``rows`` x ``rows``."""
+    return matrix.tocsr()[rows][:, rows].toarray()
+
+
+def _banded(model: LinearModel, b: NDArray, c: NDArray,
             omega: NDArray[np.float64]) -> NDArray[np.complex128]:
-    m, k, cd = (x.tocsc().astype(complex) for x in (model.mass, model.stiffness, model.damping))
+    r"""H from one banded LU solve per frequency, O(N) each, plus the modal term.
+
+    :math:`A = K - \omega^2 M + j\omega C_s` (half-bandwidth 3 for the chain and its
+    load) is solved with LAPACK's banded LU, ``zgbsv``. The K damped modes of a partial
+    modal term are added exactly: with no sparse damping,
+    :math:`H = cA^{-1}b + \sum_k (c\phi_k)(\phi_k^Tb)[1/(\omega_k^2 - \omega^2 +
+    2j\zeta\omega_k\omega) - 1/(\omega_k^2 - \omega^2)]` (one solve); otherwise by
+    Woodbury's identity with U = MΦ_K (K + 1 right-hand sides).
+    """
+    modal = model.modal_damping
+    mats = [sps.coo_matrix(x) for x in (model.stiffness, model.mass, model.sparse_damping)]
+    u = max(int(np.max(np.abs(x.row - x.col))) if x.nnz else 0 for x in mats)
+    n = model.ndof
+    bands = np.zeros((3, 2 * u + 1, n))
+    for band, x in zip(bands, mats, strict=True):
+        np.add.at(band, (u + x.row - x.col, x.col), x.data)
+    count = 0 if modal is None else modal.count
+    has_cs = mats[2].nnz > 0
+    rhs = b.astype(complex) if count == 0 or not has_cs else \
+        np.column_stack((b, modal.mass_shapes)).astype(complex)
     out = np.empty(len(omega), dtype=complex)
+    ab = np.zeros((3 * u + 1, n), dtype=complex)  # LAPACK's gbsv storage: u rows for fill
     for i, w in enumerate(omega):
-        out[i] = c @ spl.splu(sps.csc_matrix(k - w**2 * m + 1j * w * cd)).solve(
-            b.astype(complex))
+        np.multiply(bands[0], 1.0, out=ab[u:])
+        ab[u:] -= w**2 * bands[1]
+        if has_cs:
+            ab[u:] += (1j * w) * bands[2]
+        _, _, x, info = _gbsv(u, u, ab, rhs, overwrite_ab=1, overwrite_b=0)
+        if info:
+            raise ModelError(f"K - ω²M + jωC is singular at {w / (2 * math.pi):.6g} Hz: an "
+                             "undamped resonance on the grid")
+        if count == 0:
+            out[i] = c @ x
+        elif not has_cs:
+            lam, r = modal.omega**2, modal.rates
+            weight = (c @ modal.shapes) * (b @ modal.shapes)
+            out[i] = c @ x + weight @ (1 / (lam - w**2 + 1j * w * r) - 1 / (lam - w**2))
+        else:
+            xb, xu = x[:, 0], x[:, 1:]
+            cap = np.diag(1 / (1j * w * modal.rates)) + modal.mass_shapes.T @ xu
+            out[i] = c @ xb - (c @ xu) @ np.linalg.solve(cap, modal.mass_shapes.T @ xb)
     return out
+
+
+def _response(model: LinearModel, b: NDArray, c: NDArray, omega: NDArray[np.float64],
+              notes: list[str]) -> NDArray[np.complex128]:
+    """H of one model too large for the batched dense solve (see the module docstring)."""
+    h = _superposition(model, b, c, omega)
+    if h is not None:
+        return h
+    fmax = float(np.max(omega)) / (2 * math.pi)
+    model = with_modal_damping(model, fmax)
+    note = modal_damping_note(model, fmax)
+    if note:
+        notes.append(note)
+    return _banded(model, b, c, omega)
 
 
 def frequency_response(models: LinearModel | Sequence[LinearModel],
@@ -111,10 +243,12 @@ def frequency_response(models: LinearModel | Sequence[LinearModel],
     b = np.stack([x.input_vector(input) for x in batch])
     c = np.stack([x.output_vector(output) for x in batch])
     sizes = {x.ndof for x in batch}
+    notes: list[str] = []
     if len(sizes) == 1 and sizes.pop() <= BATCHED_LIMIT:
         h = _batched(batch, b, c, omega)
     else:
-        h = np.stack([_sparse(x, bi, ci, omega) for x, bi, ci in zip(batch, b, c, strict=True)])
+        h = np.stack([_response(x, bi, ci, omega, notes)
+                      for x, bi, ci in zip(batch, b, c, strict=True)])
     res, anti = [], []
     for x in batch:
         if markers:
@@ -127,4 +261,4 @@ def frequency_response(models: LinearModel | Sequence[LinearModel],
             res.append(np.array([]))
             anti.append(np.array([]))
     return FrequencyResponse(freqs, h, input, output, response_unit(input, output),
-                             tuple(res), tuple(anti))
+                             tuple(res), tuple(anti), tuple(dict.fromkeys(notes)))

@@ -7,11 +7,15 @@ Lanczos at σ = 0
 (``scipy.sparse.linalg.eigsh``) with a sparse factorisation of K: no dense matrix and
 no O(N³) work. Zeros of an input-output pair are the finite generalized eigenvalues
 :math:`\lambda = \omega^2` of the pencil :math:`\begin{bmatrix}K & b\\ c & 0\end{bmatrix} -
-\lambda\begin{bmatrix}M & 0\\0 & 0\end{bmatrix}` (Rosenbrock's system matrix).
+\lambda\begin{bmatrix}M & 0\\0 & 0\end{bmatrix}` (Rosenbrock's system matrix); for the lowest
+few of a long chain whose input and output act on one coordinate, the modes of the model with
+that coordinate clamped (:func:`transmission_zeros`). The modal basis of a deferred modal
+damping term is built here (:func:`with_modal_damping`); costs in ``docs/scaling.md``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -21,11 +25,13 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spl
 from numpy.typing import NDArray
 
+from cellact.dynamics.damping import MODAL_MARGIN, MODAL_MAX_MODES, ModalDamping
 from cellact.dynamics.linear import LinearModel
 from cellact.errors import ModelError
 
 __all__ = ["Mode", "ModesResult", "natural_modes", "transmission_zeros", "analyze_modes",
-           "DENSE_LIMIT"]
+           "uniform_chain_modes", "uniform_chain_eigenvalues", "uniform_chain_values",
+           "collocated_index", "with_modal_damping", "modal_damping_note", "DENSE_LIMIT"]
 
 Array = NDArray[np.float64]
 
@@ -110,9 +116,25 @@ def uniform_chain_modes(model: LinearModel, lowest: int | None = None) -> tuple[
     reduces to :math:`\cos N\kappa = 0`: :math:`\kappa_k = (2k-1)\pi/(2N)`, k = 1..N.
     For each :math:`\kappa_k`, :math:`D_{22}(d + \beta\cos\kappa_k) = 0` is a quadratic in
     :math:`\lambda = \omega^2` whose two roots are one mode in each band: 2N eigenvalues
-    in O(N), and the shapes (with :math:`y_{pi} = -(D_{20}Y_i + D_{21}Y_{i+1})/D_{22}`)
-    in O(N²). Checked against the dense solution in the tests.
+    in O(N), and the shapes (with :math:`y_{pi} = -(D_{20}Y_i + D_{21}Y_{i+1})/D_{22}`,
+    normalised in closed form by :func:`uniform_chain_values`) in O(N) each. Checked against
+    the dense solution in the tests.
     """
+    if lowest is None and model.ndof > DENSE_LIMIT:
+        raise ModelError(f"all {model.ndof} mode shapes of a {model.units}-unit chain need "
+                         f"{model.ndof}x{model.ndof} numbers; ask for the lowest few "
+                         "(--lowest K)")
+    lam, kap = uniform_chain_eigenvalues(model)
+    order = np.argsort(lam)
+    if lowest is not None:
+        order = order[:lowest]
+    lam, kap = lam[order], kap[order]
+    return lam, uniform_chain_values(model, lam, kap)
+
+
+def uniform_chain_eigenvalues(model: LinearModel) -> tuple[Array, Array]:
+    """(λ, κ): the 2N eigenvalues ω² of a uniform chain (unsorted) and the wave number of
+    each (:func:`uniform_chain_modes`), O(N)."""
     assert model.cell is not None
     m, k = model.cell
     n = model.units
@@ -125,22 +147,36 @@ def uniform_chain_modes(model: LinearModel, lowest: int | None = None) -> tuple[
     root = np.sqrt(b * b - 4 * a * c0)
     q = -0.5 * (b + np.copysign(root, b))
     lam = np.concatenate((q / a, c0 / q))
-    kap = np.concatenate((kappa, kappa))
-    order = np.argsort(lam)
-    if lowest is not None:
-        order = order[:lowest]
-    lam, kap = lam[order], kap[order]
-    j = np.arange(n + 1)[:, None]
-    junction = np.sin(j * kap[None, :])                       # Y_1..Y_{N+1}, (N+1, k)
-    d20 = k[2, 0] - lam * m[2, 0]
-    d21 = k[2, 1] - lam * m[2, 1]
+    return lam, np.concatenate((kappa, kappa))
+
+
+def uniform_chain_values(model: LinearModel, lam: Array, kap: Array,
+                         rows: Array | None = None) -> Array:
+    r"""Entries ``rows`` of the M-normalised closed-form modes (λ_k, κ_k), (len(rows), K).
+
+    In u = (Y_i, Y_{i+1}, y_pi) = T (sin((i-1)κ), sin(iκ)), :math:`T = [[1, 0], [0, 1],
+    [lpha, \gamma]]` with :math:`lpha = -D_{20}/D_{22}`, :math:`\gamma = -D_{21}/D_{22}`,
+    the mass norm is :math:`z^TMz = G_{00}S_{aa} + G_{11}S_{bb} + 2G_{01}S_{ab}`,
+    :math:`G = T^T M_{cell} T`, with the sums over the units (κ = (2k-1)π/(2N))
+    :math:`S_{aa} = \sum\sin^2((i-1)\kappa) = (N-1)/2`, :math:`S_{bb} = (N+1)/2`,
+    :math:`S_{ab} = 	frac N2\cos\kappa` (``docs/dynamics.md``, "Modes"). O(len(rows) K)
+    time and memory: the values at a few rows of all 2N modes cost O(N).
+    """
+    assert model.cell is not None
+    m, k = model.cell
+    n = model.units
+    rows = np.arange(2 * n) if rows is None else np.asarray(rows, dtype=int)
     d22 = k[2, 2] - lam * m[2, 2]
-    y = -(d20 * junction[:-1] + d21 * junction[1:]) / d22     # (N, k)
-    z = np.empty((2 * n, len(lam)))
-    z[0::2] = junction[1:]
-    z[1::2] = y
-    norms = np.sqrt(np.einsum("ik,ik->k", z, model.mass @ z))
-    return lam, z / norms
+    alpha = -(k[2, 0] - lam * m[2, 0]) / d22
+    gamma = -(k[2, 1] - lam * m[2, 1]) / d22
+    g00 = m[0, 0] + 2 * alpha * m[0, 2] + alpha**2 * m[2, 2]
+    g11 = m[1, 1] + 2 * gamma * m[1, 2] + gamma**2 * m[2, 2]
+    g01 = m[0, 1] + alpha * m[2, 1] + gamma * m[0, 2] + alpha * gamma * m[2, 2]
+    norm = np.sqrt(g00 * (n - 1) / 2 + g11 * (n + 1) / 2 + g01 * n * np.cos(kap))
+    unit = rows[:, None] // 2 + 1                                  # i of Y_{i+1} or y_pi
+    top = np.sin(unit * kap[None, :])                              # Y_{i+1}
+    y = alpha * np.sin((unit - 1) * kap[None, :]) + gamma * top    # y_pi
+    return np.where(rows[:, None] % 2 == 0, top, y) / norm
 
 
 def _all_modes(mass: sps.spmatrix, stiffness: sps.spmatrix) -> tuple[Array, Array]:
@@ -150,7 +186,14 @@ def _all_modes(mass: sps.spmatrix, stiffness: sps.spmatrix) -> tuple[Array, Arra
 
 def transmission_zeros(model: LinearModel, input: str = "voltage", output: str = "output",
                        lowest: int | None = None) -> Array:
-    """Undamped zeros ω_z (Hz, ascending) of output/input."""
+    """Undamped zeros ω_z (Hz, ascending) of output/input.
+
+    Small models: the dense pencil. The lowest few of a long chain: when b and c act on
+    one and the same coordinate (the derived formulation's force input and top output:
+    all units alike, the sources cancel at the inner junctions, b ∝ e_top; checked here,
+    not assumed), the zeros are the natural frequencies of the model with that coordinate
+    clamped, a banded problem for shift-invert Lanczos; otherwise the sparse pencil.
+    """
     b = model.input_vector(input)
     c = model.output_vector(output)
     n = model.ndof
@@ -170,6 +213,14 @@ def transmission_zeros(model: LinearModel, input: str = "voltage", output: str =
     if lowest is None:
         raise ModelError(f"the zeros of a {model.units}-unit chain need a dense problem; "
                          "ask for the lowest few (--lowest K)")
+    index = collocated_index(b, c)
+    if index is not None:
+        keep = np.delete(np.arange(n), index)
+        k_r = model.stiffness.tocsr()[keep][:, keep].tocsc()
+        m_r = model.mass.tocsr()[keep][:, keep].tocsc()
+        lam = spl.eigsh(k_r, k=min(lowest, n - 2), M=m_r, sigma=0.0, which="LM",
+                        return_eigenvectors=False)
+        return np.sort(np.sqrt(np.clip(lam, 0.0, None))) / (2 * math.pi)
     a = sps.bmat([[model.stiffness, sps.csr_matrix(b[:, None])],
                   [sps.csr_matrix(c[None, :]), None]]).tocsc()
     bb = sps.block_diag([model.mass, sps.csr_matrix((1, 1))]).tocsc()
@@ -177,6 +228,62 @@ def transmission_zeros(model: LinearModel, input: str = "voltage", output: str =
                    return_eigenvectors=False)
     lam = lam[(np.abs(lam.imag) <= 1e-6 * np.abs(lam)) & (lam.real > 0)].real
     return np.sort(np.sqrt(lam)) / (2 * math.pi)
+
+
+def collocated_index(b: Array, c: Array, rtol: float = 1e-12) -> int | None:
+    """The one coordinate both b and c act on, or None when they act elsewhere too."""
+    ib, ic = int(np.argmax(np.abs(b))), int(np.argmax(np.abs(c)))
+    if ib != ic or b[ib] == 0 or c[ic] == 0:
+        return None
+    rest_b = np.delete(np.abs(b), ib)
+    rest_c = np.delete(np.abs(c), ic)
+    small = (rest_b.size == 0 or rest_b.max() <= rtol * abs(b[ib])) and \
+        (rest_c.size == 0 or rest_c.max() <= rtol * abs(c[ic]))
+    return ib if small else None
+
+
+def with_modal_damping(model: LinearModel, fmax_hz: float) -> LinearModel:
+    """``model`` with its deferred modal damping built for a band up to ``fmax_hz``.
+
+    Every mode below :data:`~cellact.dynamics.damping.MODAL_MARGIN` × ``fmax_hz`` is
+    damped, at least the lowest 20 and at most
+    :data:`~cellact.dynamics.damping.MODAL_MAX_MODES` (``docs/scaling.md``): closed-form
+    modes for a uniform chain, shift-invert Lanczos otherwise. A model whose modal term is
+    complete, or that has none, is returned as it is.
+    """
+    modal = model.modal_damping
+    if modal is None or modal.complete:
+        return model
+    n = model.ndof
+    limit = (2 * math.pi * MODAL_MARGIN * fmax_hz) ** 2
+    floor, most = min(20, n - 1), min(MODAL_MAX_MODES, n - 1)
+    if model.cell is not None:
+        lam, _ = uniform_chain_eigenvalues(model)
+        count = int(np.clip(np.count_nonzero(lam <= limit), floor, most))
+        w2, z = natural_modes(model, count)
+    else:  # Lanczos: the lowest 20, then all that may be needed at once
+        w2, z = natural_modes(model, floor)
+        if w2[-1] <= limit and most > floor:
+            w2, z = natural_modes(model, most)
+    keep = w2 <= limit
+    keep[:floor] = True
+    damped = ModalDamping.from_modes(modal.ratio, w2[keep], z[:, keep], model.mass,
+                                     complete=False)
+    return dataclasses.replace(model, modal_damping=damped)
+
+
+def modal_damping_note(model: LinearModel, fmax_hz: float) -> str | None:
+    """What a partial modal term leaves undamped below the margin of ``fmax_hz``, if
+    anything (for the command to show)."""
+    modal = model.modal_damping
+    if modal is None or modal.complete or not modal.count:
+        return None
+    top = float(modal.omega[-1])
+    if top > 2 * math.pi * MODAL_MARGIN * fmax_hz:
+        return None
+    return (f"modal damping acts on the lowest {modal.count} of {model.ndof} modes (up to "
+            f"{top / (2 * math.pi):.4g} Hz); the modes above are damped only by the "
+            "sparse dampers (load, viscous): see docs/scaling.md")
 
 
 def _describe(shape_q: Array, stroke_gain: float, units: int) -> str:
@@ -189,11 +296,10 @@ def _describe(shape_q: Array, stroke_gain: float, units: int) -> str:
     mass = link2 + y
     scale = max(np.max(np.abs(tops)), np.max(np.abs(mass)), 1e-300)
     small = 1e-6 * scale
-    same = [(abs(m) > small and abs(l2) > small and np.sign(m) == np.sign(l2))
-            for m, l2 in zip(mass, link2, strict=True)]
-    if all(same):
+    same = (np.abs(mass) > small) & (np.abs(link2) > small) & (np.sign(mass) == np.sign(link2))
+    if np.all(same):
         phase = "suspended mass moves in phase with the rhombus"
-    elif not any(same):
+    elif not np.any(same):
         phase = "suspended mass moves against the rhombus (opposing phase)"
     else:
         phase = "suspended masses partly in, partly against the rhombus"

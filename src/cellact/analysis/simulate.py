@@ -2,10 +2,12 @@ r"""Time simulation of the nonlinear equations of motion, beside the linear mode
 
 The nonlinear model is :meth:`cellact.dynamics.chain.ChainModel.accelerations` (exact
 trigonometry, any φ up to the links standing square), integrated in junction
-coordinates with LSODA (``scipy.integrate.odeint``). The linear model is the derived
-formulation linearised at rest, integrated the same way, so that the two differ only by
-the nonlinearity. Damping: ``viscous`` dashpots act inside the nonlinear model; the
-``modal`` and ``rayleigh`` matrices of the rest linearisation act on ż in both.
+coordinates with the explicit DOP853 (:func:`_integrate` says why). The linear model is
+the derived formulation linearised at rest, integrated the same way, so that the two
+differ only by the nonlinearity. Damping: ``viscous`` dashpots act inside the nonlinear
+model; Rayleigh's sparse αM + βK and the low-rank modal term of the rest linearisation
+(:class:`~cellact.dynamics.damping.ModalDamping`, the modes up to 3x the signal's
+fastest frequency) act on ż in both as forces, O(N) (O(NK)) per right-hand side.
 """
 
 from __future__ import annotations
@@ -15,11 +17,13 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sps
 from numpy.typing import NDArray
-from scipy.integrate import odeint
+from scipy.integrate import solve_ivp
 from scipy.linalg import cho_solve_banded, cholesky_banded
 from scipy.sparse.linalg import spsolve
 
+from cellact.analysis.modes import modal_damping_note, with_modal_damping
 from cellact.analysis.signals import Signal
 from cellact.design.chain import Design
 from cellact.dynamics.chain import ChainModel
@@ -153,23 +157,31 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
     model = chain_model(design)
     for name in outputs:
         _check_output(name, model)
-    lin = linearize(design)
     n = model.ndof
     f_per_v = model.p.drive_sign * model.p.force_per_volt
-    # the nonlinear model has the viscous and the load's dampers inside; add the rest
-    c_lin = (None if design.damping.model in ("viscous", "none")
-             else (lin.damping - model.load_damping()).tocsr())
     samples = int(round(duration * sample_rate)) + 1
     t = np.linspace(0.0, duration, samples)
     volts = signal.voltage(t)
     fastest = max(signal.max_frequency, 100.0)
     hmax = 0.5 / fastest
+    lin = with_modal_damping(linearize(design), fastest)
+    modal = lin.modal_damping
+    # the nonlinear model has the viscous and the load's dampers inside; add the rest:
+    # Rayleigh's sparse αM + βK, and the modal term as a low-rank force (O(N K))
+    c_extra = (lin.sparse_damping - model.load_damping()).tocsr() \
+        if design.damping.model == "rayleigh" else None
+
+    def damping_force(zd: Array, sparse: sps.csr_matrix | None) -> Array | None:
+        force = None if sparse is None else sparse @ zd
+        if modal is not None and modal.count:
+            force = modal.force(zd) if force is None else force + modal.force(zd)
+        return force
 
     def rhs_nonlinear(time: float, x: Array) -> Array:
         f0 = f_per_v * float(signal.voltage(time))
         zd = x[n:]
-        extra = None if c_lin is None else c_lin @ zd
-        return np.concatenate((zd, model.accelerations(x[:n], zd, f0, extra)))
+        return np.concatenate((zd, model.accelerations(x[:n], zd, f0,
+                                                       damping_force(zd, c_extra))))
 
     x0 = np.zeros(2 * n) if initial_state is None else np.asarray(initial_state, float)
     # absolute tolerances scaled to the motion: the static stroke at the largest voltage
@@ -185,21 +197,22 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
     if linear:
         mass_upper = cholesky_banded(sparse_to_banded(lin.mass), lower=False)
         k_lin = lin.stiffness.tocsr()
-        c_all = lin.damping.tocsr()
+        c_sparse = lin.sparse_damping.tocsr()
         b = lin.force_input
 
         def rhs_linear(time: float, x: Array) -> Array:
             f0 = f_per_v * float(signal.voltage(time))
             z, zd = x[:n], x[n:]
-            force = b * f0 - k_lin @ z - c_all @ zd
+            force = b * f0 - k_lin @ z - damping_force(zd, c_sparse)
             return np.concatenate((zd, cho_solve_banded((mass_upper, False), force,
                                                         check_finite=False)))
 
         done = (lambda f: progress(0.5 + 0.5 * f)) if progress else None
         lin_states = _integrate(rhs_linear, x0, t, rtol, atol, hmax, done, 1)
         result_lin = _outputs(model, lin_states[:, :n], outputs)
+    note = modal_damping_note(lin, fastest)
     return Simulation(
-        warnings=_warnings(design, model, t, states[:, :n]),
+        warnings=_warnings(design, model, t, states[:, :n]) + ((note,) if note else ()),
         time=t, voltage=volts, nonlinear=_outputs(model, states[:, :n], outputs),
         linear=result_lin, states=states, signal=signal.description, units=model.n,
         attrs={"signal": signal.description, "damping": design.damping.model,
@@ -234,6 +247,16 @@ def _warnings(design: Design, model: ChainModel, t: Array, z: Array) -> tuple[st
 def _integrate(rhs: Callable[[float, Array], Array], x0: Array, t: Array, rtol: float,
                atol: Array, hmax: float, progress: Callable[[float], None] | None,
                share: float) -> Array:
+    """x(t) by the explicit Runge-Kutta method DOP853 (``docs/dynamics.md``, "Time
+    simulation").
+
+    The chain's spectrum is bounded whatever N (every mode lies in two bands of fixed
+    edges, below about 300 Hz for the prototype), so the equations are not stiff: an
+    explicit method needs no Jacobian, its memory is O(N), and its step, bounded by
+    ``hmax`` and by the fastest mode, does not shrink with N; each step is 12 right-hand
+    sides of O(N). LSODA (``odeint``), used before, may switch to BDF and difference a
+    dense 4N x 4N Jacobian: O(N²) memory and O(N³) per factorisation.
+    """
     chunks = np.array_split(np.arange(len(t)), min(20, max(1, len(t) // 200)))
     out = np.empty((len(t), len(x0)))
     out[0] = x0
@@ -242,13 +265,13 @@ def _integrate(rhs: Callable[[float, Array], Array], x0: Array, t: Array, rtol: 
         times = t[max(idx[0] - 1, 0): idx[-1] + 1]
         if len(times) < 2:
             continue
-        sol, info = odeint(rhs, state, times, tfirst=True, rtol=rtol, atol=atol, hmax=hmax,
-                           mxstep=100000, full_output=True)
-        if info["message"] != "Integration successful.":
-            raise ModelError(f"time integration failed near t = {times[-1]:.4g} s: "
-                             f"{info['message']}")
-        out[max(idx[0] - 1, 0): idx[-1] + 1] = sol
-        state = sol[-1]
+        sol = solve_ivp(rhs, (times[0], times[-1]), state, method="DOP853", t_eval=times,
+                        rtol=rtol, atol=atol, max_step=hmax)
+        if not sol.success:
+            raise ModelError(f"time integration failed near t = {sol.t[-1]:.4g} s: "
+                             f"{sol.message}")
+        out[max(idx[0] - 1, 0): idx[-1] + 1] = sol.y.T
+        state = sol.y[:, -1]
         if progress:
             progress(share * (i + 1) / len(chunks))
     return out

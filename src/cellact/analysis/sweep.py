@@ -1,30 +1,39 @@
-"""Parameter studies: one or two design values varied over a grid.
+"""Parameter studies: one to four design values varied over a grid.
 
-Every grid point is a design checked like a file (:func:`cellact.design.paths.with_values`);
-its natural frequencies come from one batched eigen-solve over all points (the designs share
-their coordinates), its statics from :func:`cellact.statics.analyze_statics`. The result is
-an ``xarray.Dataset`` with the varied values as coordinates and units in the attributes.
+The grid is evaluated by the design-space engine (:func:`cellact.analysis.design_space.
+evaluate`: batched statics and natural frequencies, no per-design Python), cut into
+chunks of at least 10⁵ designs (:class:`cellact.backends.ChunkPlan`) that run in this
+process, on a Dask LocalCluster or on a given scheduler (:func:`cellact.backends.
+map_chunks`), and stored by region in memory, NetCDF or Zarr: the result is the same
+whatever the chunking or the number of workers. Points that a design file would refuse,
+or whose rhombus goes flat or flexures yield, do not abort the sweep: they are flagged in
+``status`` (CF ``flag_masks``/``flag_meanings``), and :func:`summarize` counts them.
 """
 
 from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from itertools import product
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from cellact.analysis.design_space import OUTPUTS, STATUS, evaluate
 from cellact.design.chain import Design
-from cellact.design.paths import field_at, with_values
-from cellact.dynamics.formulations import linearize
+from cellact.design.paths import field_at
 from cellact.errors import DesignError
-from cellact.statics.performance import analyze_statics
 from cellact.units import KINDS, parse_quantity
 
-__all__ = ["Axis", "parse_axis", "sweep", "batched_frequencies"]
+__all__ = ["Axis", "parse_axis", "sweep", "SweepChunk", "result_schema", "summarize",
+           "Summary", "MAX_AXES"]
+
+#: Values a sweep varies at most.
+MAX_AXES = 4
 
 _RANGE = re.compile(r"^\s*(?P<start>[^.][^:]*?)\s*\.\.\s*(?P<stop>[^:]+?)\s*:\s*(?P<n>\d+)"
                     r"\s*(?::\s*(?P<scale>lin|log))?\s*$")
@@ -79,69 +88,174 @@ def parse_axis(design: Design, spec: str) -> Axis:
     return Axis(key, values, unit, display)
 
 
-def batched_frequencies(models: Sequence, modes: int) -> NDArray[np.float64]:  # noqa: ANN001
-    """Lowest natural frequencies (Hz) of models sharing their size: one batched solve.
+@dataclass(frozen=True)
+class SweepChunk:
+    """The chunk function of a sweep: chunk ``i`` of the plan, evaluated (picklable, so
+    that Dask workers run it; it depends on nothing but ``i``)."""
 
-    M = L Lᵀ (batched Cholesky), eigenvalues of L⁻¹ K L⁻ᵀ (batched ``eigvalsh``);
-    shape (nmodels, modes).
+    design: Design
+    keys: tuple[str, ...]
+    values: tuple[NDArray[np.float64], ...]
+    plan: Any  # cellact.backends.ChunkPlan
+    modes: int
+    voltage: float | None = None
+
+    def __call__(self, i: int) -> dict[str, NDArray[Any]]:
+        block = self.plan.block(i)
+        shape = tuple(s.stop - s.start for s in block)
+        grids = np.meshgrid(*(v[s] for v, s in zip(self.values, block, strict=True)),
+                            indexing="ij")
+        out = evaluate(self.design, {k: g.ravel() for k, g in zip(self.keys, grids,
+                                                                   strict=True)},
+                       modes=self.modes, voltage=self.voltage)
+        return {name: a.reshape(shape + a.shape[1:]) for name, a in out.items()}
+
+
+def result_schema(dims: Sequence[str], coords: dict[str, Any], modes: int,
+                  attrs: dict[str, Any], inputs: dict[str, tuple] | None = None) -> Any:
+    """The :class:`cellact.backends.Schema` of a design-space result over ``dims``: the
+    outputs, ``status``, and ``inputs`` (variables of the varied values, for a sample)."""
+    from cellact.backends import Schema
+
+    dims = tuple(dims)
+    variables: dict[str, tuple] = dict(inputs or {})
+    for name, (unit, text, has_mode) in OUTPUTS.items():
+        variables[name] = ((*dims, "mode") if has_mode else dims, "f8",
+                           {"units": unit, "long_name": text})
+    variables["status"] = (dims, "i1", {
+        "long_name": "why a point is not usable (0: it is)",
+        "flag_masks": np.array([bit for bit, _ in STATUS.values()], dtype="i1"),
+        "flag_meanings": " ".join(STATUS),
+        "comment": "; ".join(f"{name}: {text}" for name, (_, text) in STATUS.items())})
+    coords = {**coords, "mode": ("mode", np.arange(1, modes + 1))}
+    return Schema(dims, variables, coords=coords, attrs=attrs)
+
+
+def sweep(design: Design, axes: Sequence[Axis], modes: int = 4, voltage: float | None = None,
+          output: str | Path | None = None, workers: int | None = None,
+          scheduler: str | None = None, overwrite: bool = False,
+          progress: Callable[[int, int], None] | None = None,
+          chunk_size: int | None = None) -> Any:
+    """Natural frequencies and static figures over the grid of ``axes`` (one to four).
+
+    Parameters
+    ----------
+    design : Design
+    axes : sequence of Axis
+        The varied values (:func:`parse_axis`); the grid is their product, C order.
+    modes : int
+        Natural frequencies kept per point.
+    voltage : float, optional
+        Drive voltage of the statics (default: the stack's maximum).
+    output : path, optional
+        ``.nc`` (NetCDF, built in memory and written at the end) or ``.zarr`` (written
+        chunk by chunk, for results larger than memory); in memory when not given.
+    workers, scheduler
+        Run on a new Dask LocalCluster of ``workers`` processes, or on the cluster at
+        ``scheduler`` (see :func:`cellact.backends.map_chunks`).
+    overwrite : bool
+        Replace an existing output (a Zarr store only when it is an earlier cellact result).
+    progress : callable, optional
+        ``progress(done, total)`` after each chunk.
+    chunk_size : int, optional
+        Least designs per chunk (default :data:`cellact.backends.DEFAULT_TARGET`).
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions ``axes`` (+ ``mode``); variables of
+        :data:`cellact.analysis.design_space.OUTPUTS` and ``status``; units in the
+        attributes. Lazy (dask arrays) for Zarr.
     """
-    m = np.stack([x.mass.toarray() for x in models])
-    k = np.stack([x.stiffness.toarray() for x in models])
-    chol = np.linalg.cholesky(m)
-    a = np.linalg.solve(chol, np.linalg.solve(chol, k).transpose(0, 2, 1))
-    w2 = np.linalg.eigvalsh(0.5 * (a + a.transpose(0, 2, 1)))[:, :modes]
-    return np.sqrt(np.clip(w2, 0, None)) / (2 * math.pi)
+    from cellact.backends import DEFAULT_TARGET, ChunkPlan, map_chunks
 
-
-def sweep(design: Design, axes: Sequence[Axis], modes: int = 4, formulation: str = "derived",
-          progress: Callable[[float], None] | None = None):  # noqa: ANN201
-    """Natural frequencies and static figures over the grid of ``axes`` (one or two).
-
-    Returns an ``xarray.Dataset`` with dimensions ``axes`` (+ ``mode``) and variables
-    ``natural_frequency`` (Hz), ``free_displacement`` (m, compliant), ``blocked_force`` (N),
-    ``hinge_stress`` (Pa, largest at full stroke) and ``stiffness`` (N/m).
-    """
-    import xarray as xr
-
-    if not 1 <= len(axes) <= 2:
-        raise DesignError(f"{len(axes)} --vary options: expected one or two")
+    if not 1 <= len(axes) <= MAX_AXES:
+        raise DesignError(f"{len(axes)} --vary options: expected one to {MAX_AXES}")
     if len({a.key for a in axes}) != len(axes):
         raise DesignError("--vary: each key may be varied once")
-    shape = tuple(len(a.values) for a in axes)
-    points = list(product(*(a.values for a in axes)))
-    models, statics = [], []
-    for i, point in enumerate(points):
-        d = with_values(design, {a.key: v for a, v in zip(axes, point, strict=True)})
-        models.append(linearize(d, formulation))
-        statics.append(analyze_statics(d))
-        if progress:
-            progress(0.9 * (i + 1) / len(points))
-    sizes = {m.ndof for m in models}
-    modes = min(modes, min(sizes))
-    if len(sizes) == 1:
-        freqs = batched_frequencies(models, modes)
-    else:  # the number of coordinates varies (chain.units): one solve per size
-        freqs = np.concatenate([batched_frequencies([m], modes) for m in models])
-    if progress:
-        progress(1.0)
+    if modes < 1:
+        raise DesignError(f"--modes {modes}: expected at least 1")
     dims = [a.key for a in axes]
-    coords: dict[str, object] = {
-        a.key: (a.key, a.values, {"units": a.unit, "display_units": a.display}) for a in axes}
-    coords["mode"] = ("mode", np.arange(1, modes + 1))
+    plan = ChunkPlan(tuple(len(a.values) for a in axes), chunk_size or DEFAULT_TARGET)
+    coords = {a.key: (a.key, a.values, {"units": a.unit, "display_units": a.display})
+              for a in axes}
+    attrs = {"design": design.name, "formulation": "derived", "varied": ", ".join(dims),
+             "points": int(np.prod(plan.shape))}
+    schema = result_schema(dims, coords, modes, attrs)
+    sink = _sink(output, schema, "sweep", overwrite)
+    task = SweepChunk(design, tuple(dims), tuple(a.values for a in axes), plan, modes, voltage)
+    return map_chunks(task, plan, sink=sink, workers=workers, scheduler=scheduler,
+                      progress=progress)
 
-    def grid(values: list[float]) -> NDArray[np.float64]:
-        return np.array(values, dtype=float).reshape(shape)
 
-    stress = [max((max(s.hinge_stress.values()) for s in r.layers if s.hinge_stress),
-                  default=math.nan) for r in statics]
-    data = {
-        "natural_frequency": ([*dims, "mode"], freqs.reshape(*shape, modes), {"units": "Hz"}),
-        "free_displacement": (dims, grid([r.free_displacement.compliant for r in statics]),
-                              {"units": "m", "prediction": "compliant"}),
-        "blocked_force": (dims, grid([r.blocked_force for r in statics]), {"units": "N"}),
-        "stiffness": (dims, grid([r.stiffness for r in statics]), {"units": "N/m"}),
-        "hinge_stress": (dims, grid(stress), {"units": "Pa", "at": "full stroke"}),
-    }
-    return xr.Dataset(data, coords=coords, attrs={"design": design.name,
-                                                  "formulation": formulation,
-                                                  "varied": ", ".join(dims)})
+def _sink(output: str | Path | None, schema: Any, kind: str, overwrite: bool) -> Any:
+    """Where a result goes, by the output's suffix; an existing file is refused unless
+    ``overwrite``."""
+    from cellact.backends import MemorySink, NetCDFSink, ZarrSink
+
+    if output is None:
+        return MemorySink(schema)
+    path = Path(output)
+    suffix = path.suffix.lower()
+    if suffix == ".zarr":
+        return ZarrSink(path, schema, kind=kind, overwrite=overwrite)
+    if suffix != ".nc":
+        raise DesignError(f"-o {path}: expected a .nc (NetCDF) or .zarr (Zarr) file name")
+    if path.exists() and not overwrite:
+        raise DesignError(f"-o {path}: exists already; choose a new name (or --force)")
+    return NetCDFSink(path, schema)
+
+
+@dataclass(frozen=True)
+class Summary:
+    """What a result holds, in a few numbers: points, usable points, the count of each
+    :data:`STATUS` reason, and each output's range over the usable points (SI; the keys
+    ``"natural_frequency, mode 1"``, ``"free_displacement"``, ...)."""
+
+    points: int
+    usable: int
+    reasons: dict[str, int]
+    ranges: dict[str, tuple[float, float]]
+
+
+def summarize(ds: Any) -> Summary:
+    """Counts and ranges of a design-space result, read block by block (a Zarr result
+    larger than memory included); independent of how it was chunked."""
+    status = ds["status"]
+    grid = status.dims
+    reasons = dict.fromkeys(STATUS, 0)
+    lows: dict[str, NDArray[Any]] = {}
+    highs: dict[str, NDArray[Any]] = {}
+    usable = 0
+    first = grid[0]
+    step = max(1, int(1e6 // max(1, math.prod(status.shape[1:]))))
+    for start in range(0, status.shape[0], step):
+        part = ds.isel({first: slice(start, start + step)})
+        flags = np.asarray(part["status"].values)
+        ok = flags == 0
+        usable += int(ok.sum())
+        for name, (bit, _) in STATUS.items():
+            reasons[name] += int(np.count_nonzero(flags & bit))
+        for name in OUTPUTS:
+            if name not in part:
+                continue
+            values = np.asarray(part[name].values)
+            keep = values[ok]  # (usable points, [mode])
+            if keep.size == 0:
+                continue
+            with warnings.catch_warnings():  # a mode the designs do not have is all NaN
+                warnings.simplefilter("ignore", RuntimeWarning)
+                lo, hi = np.nanmin(keep, axis=0), np.nanmax(keep, axis=0)
+            lows[name] = lo if name not in lows else np.fmin(lows[name], lo)
+            highs[name] = hi if name not in highs else np.fmax(highs[name], hi)
+    ranges: dict[str, Any] = {}
+    for name in lows:
+        lo, hi = np.atleast_1d(lows[name]), np.atleast_1d(highs[name])
+        if OUTPUTS[name][2]:
+            for m, (a, b) in enumerate(zip(lo, hi, strict=True), start=1):
+                if np.isfinite(a):
+                    ranges[f"{name}, mode {m}"] = (float(a), float(b))
+        elif np.isfinite(lo[0]):
+            ranges[name] = (float(lo[0]), float(hi[0]))
+    return Summary(points=int(math.prod(status.shape)), usable=usable, reasons=reasons,
+                   ranges=ranges)

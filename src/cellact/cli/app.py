@@ -1,4 +1,8 @@
-"""The ``cellact`` command line: a thin layer over the library (it computes no physics)."""
+"""The ``cellact`` command line: a thin layer over the library (it computes no physics).
+
+Each command imports the library inside its function, when it runs: typer needs only the
+signatures to register the commands, so ``cellact --help`` loads no physics.
+"""
 
 from __future__ import annotations
 
@@ -16,9 +20,6 @@ from cellact.cli.common import (
     user_errors,
     warn,
 )
-from cellact.report.jsonify import design_si, statics_json
-from cellact.report.tables import design_tables, paper_statics_table, statics_tables
-from cellact.statics.performance import analyze_statics
 
 __all__ = ["app"]
 
@@ -48,6 +49,10 @@ JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON in SI units.")
 @user_errors
 def validate(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False) -> None:
     """Check a design file and print the resolved design."""
+    from cellact.report.jsonify import design_si
+    from cellact.report.tables import design_tables
+    from cellact.statics.performance import analyze_statics
+
     design = read_design(file, set_)
     result = analyze_statics(design)
     if json:
@@ -67,6 +72,9 @@ def statics(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
                 help='Drive voltage, e.g. "100 V" (default: the stack\'s maximum).')] = None,
             ) -> None:
     """Stroke, blocked force, stiffness, stress and energy density through the layers."""
+    from cellact.report.jsonify import statics_json
+    from cellact.report.tables import paper_statics_table, statics_tables
+    from cellact.statics.performance import analyze_statics
     from cellact.units import parse_quantity
 
     design = read_design(file, set_)

@@ -1,4 +1,9 @@
-"""What every command shares: reading a design with overrides, printing, and user errors."""
+"""What every command shares: reading a design with overrides, printing, and user errors.
+
+The library is imported inside the functions, when a command runs: typer needs only the
+commands' signatures to register them, and ``cellact --help`` should not pay for the units
+registry, the statics or SciPy.
+"""
 
 from __future__ import annotations
 
@@ -7,17 +12,17 @@ import json
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import typer
 from rich.console import Console
 from rich.table import Table as RichTable
 
-from cellact import designs
-from cellact.design.chain import Design
-from cellact.design.file import load_design
 from cellact.errors import CellactError
-from cellact.report.tables import Table
+
+if TYPE_CHECKING:
+    from cellact.design.chain import Design
+    from cellact.report.tables import Table
 
 __all__ = ["out", "err", "user_errors", "read_design", "print_table", "print_json", "warn",
            "parse_bounds", "check_new_design_file"]
@@ -48,6 +53,9 @@ def read_design(file: str | None, overrides: list[str] | None) -> Design:
     A name that is not a file but is a built-in design's name (``three_layer``)
     loads that design.
     """
+    from cellact import designs
+    from cellact.design.file import load_design
+
     sets = list(overrides or [])
     if file is None:
         return designs.load(designs.DEFAULT, sets)

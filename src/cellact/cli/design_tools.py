@@ -1,11 +1,11 @@
-"""Commands that explore and change a design: sweep and tune."""
+"""Commands that explore and change a design: sweep, sample and tune."""
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 
 from cellact.cli.app import FileArg, JsonOpt, SetOpt, app
@@ -23,6 +23,56 @@ from cellact.cli.common import (
 from cellact.cli.dynamics import FormulationOpt, _check_figure, _save
 from cellact.errors import DesignError
 
+WorkersOpt = Annotated[int | None, typer.Option(
+    "--workers", min=1, help="Run on a Dask LocalCluster of N worker processes.")]
+SchedulerOpt = Annotated[str | None, typer.Option(
+    "--scheduler", metavar="ADDRESS",
+    help="Run on the Dask cluster at this scheduler address, e.g. tcp://10.0.0.5:8786 "
+         "(a Zarr output must then be on a filesystem the workers share).")]
+ForceOpt = Annotated[bool, typer.Option(
+    "--force", help="Replace an existing output (a .zarr only when cellact wrote it).")]
+ChunkOpt = Annotated[int | None, typer.Option(
+    "--chunk-size", min=1, help="Least designs per chunk (default 100000).")]
+
+
+@contextlib.contextmanager
+def _chunk_progress(label: str):  # noqa: ANN202
+    """A progress bar over the chunks of a run, on stderr."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    with Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TextColumn("chunks"),
+                  TimeElapsedColumn(), TimeRemainingColumn(), console=err,
+                  transient=True) as progress:
+        task = progress.add_task(label, total=None)
+        yield lambda done, total: progress.update(task, completed=done, total=total)
+
+
+def _check_outputs(output_file: Path | None, figure: Path | None, inputs: list[Path]) -> None:
+    """Outputs checked before any work (the result file's kind and folder are checked by
+    the library, before it computes): a figure's kind, and that no output is an input."""
+    if figure is not None:
+        _check_figure(figure)
+    for target in (output_file, figure):
+        for source in inputs:
+            if target is not None and source.exists() and target.resolve() == source.resolve():
+                raise DesignError(f"{target}: is an input of this run; it is never overwritten")
+
+
+def _status_rows(summary) -> list[tuple[str, str]]:  # noqa: ANN001
+    from cellact.analysis.design_space import STATUS
+
+    rows = [("points", f"{summary.points:,}"), ("usable", f"{summary.usable:,}")]
+    rows += [(f"  {name.replace('_', ' ')}", f"{count:,}  ({STATUS[name][1]})")
+             for name, count in summary.reasons.items() if count]
+    return rows
+
 
 @app.command()
 @user_errors
@@ -31,47 +81,126 @@ def sweep(
     vary: Annotated[list[str] | None, typer.Option(
         "--vary", metavar="KEY=START..STOP:N[:log]",
         help='A value to vary, e.g. --vary layer2.flexure.thickness="0.05 mm..0.2 mm:50". '
-             "Once or twice.")] = None,
+             "One to four times: the grid is their product.")] = None,
     modes: Annotated[int, typer.Option(help="Natural frequencies to keep.")] = 4,
-    formulation: FormulationOpt = "derived",
     output_file: Annotated[Path | None, typer.Option(
-        "-o", "--output-file", help="Write the results as NetCDF (.nc).")] = None,
+        "-o", "--output-file",
+        help="Write the results: .nc (NetCDF) or .zarr (chunk by chunk, for results larger "
+             "than memory).")] = None,
     figure: Annotated[Path | None, typer.Option(help="Write a figure (.png or .svg).")] = None,
+    workers: WorkersOpt = None, scheduler: SchedulerOpt = None, force: ForceOpt = False,
+    chunk_size: ChunkOpt = None, json: JsonOpt = False,
 ) -> None:
-    """Natural frequencies, stroke, blocked force and hinge stress over a grid of values."""
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+    """Natural frequencies, stroke, blocked force and hinge stress over a grid of values.
 
-    from cellact.analysis.sweep import parse_axis
+    Points that go flat, yield or have impossible values do not stop the sweep: they are
+    flagged in `status` and counted."""
+    from cellact.analysis.sweep import MAX_AXES, parse_axis, summarize
     from cellact.analysis.sweep import sweep as run
-    from cellact.plots.sweep import sweep_figure
+    from cellact.report.tables import Table
+
+    design = read_design(file, set_)
+    if not vary or len(vary) > MAX_AXES:
+        raise DesignError(f"sweep: {len(vary or [])} --vary options; expected one to "
+                          f"{MAX_AXES} --vary KEY=START..STOP:N")
+    _check_outputs(output_file, figure, [Path(file)] if file else [])
+    axes = [parse_axis(design, v) for v in vary]
+    if figure is not None and len(axes) > 2:
+        raise DesignError(f"--figure: a sweep of {len(axes)} values has no single figure; "
+                          "plot one or two of them (the result file holds all)")
+    with _chunk_progress("sweep") as progress:
+        ds = run(design, axes, modes, output=output_file, workers=workers,
+                 scheduler=scheduler, overwrite=force, progress=progress,
+                 chunk_size=chunk_size)
+    summary = summarize(ds)
+    if figure is not None:
+        from cellact.plots.sweep import sweep_figure
+
+        _save(sweep_figure(ds), figure)
+    if json:
+        print_json({"points": summary.points, "usable": summary.usable,
+                    "reasons": summary.reasons,
+                    "ranges": {k: list(v) for k, v in summary.ranges.items()},
+                    "output": None if output_file is None else str(output_file)})
+    else:
+        from cellact.analysis.design_space import OUTPUTS
+
+        rows = [(name, OUTPUTS[name.split(",")[0]][0], f"{lo:.4g}", f"{hi:.4g}")
+                for name, (lo, hi) in summary.ranges.items()]
+        print_table(Table(f"{design.name}: {ds.attrs['varied']} ({summary.points:,} points)",
+                          ("output", "unit", "lowest", "highest"), tuple(rows),
+                          note="Over the usable points."))
+        print_table(Table("Points", ("", "count"), tuple(_status_rows(summary))))
+        if output_file is not None:
+            out.print(f"written {output_file}")
+
+
+@app.command()
+@user_errors
+def sample(
+    file: FileArg = None, set_: SetOpt = None,
+    vary: Annotated[list[str] | None, typer.Option(
+        "--vary", metavar='KEY="NOMINAL ± TOL"',
+        help='A value with its tolerance, e.g. --vary layer2.flexure.thickness="0.1 mm ± '
+             '0.01 mm" or --vary layer2.k_x="12 N/mm ± 5 %". Repeatable.')] = None,
+    distribution: Annotated[str, typer.Option(
+        help="normal (the tolerance is 3 standard deviations) or uniform (the limits).")]
+    = "normal",
+    samples: Annotated[int, typer.Option(
+        help="Base samples N (rounded up to a power of 2); N (D + 2) designs are evaluated "
+             "for D values.")] = 1024,
+    seed: Annotated[int, typer.Option(help="Seed of the scrambled Sobol' sequence.")] = 0,
+    band: Annotated[list[str] | None, typer.Option(
+        "--band", metavar="modeK=LOW..HIGH",
+        help='Count the designs whose mode K leaves a band, e.g. "mode1=28 Hz..36 Hz".')]
+    = None,
+    modes: Annotated[int, typer.Option(help="Natural frequencies to keep.")] = 2,
+    output_file: Annotated[Path | None, typer.Option(
+        "-o", "--output-file", help="Write every sampled design: .nc or .zarr.")] = None,
+    workers: WorkersOpt = None, scheduler: SchedulerOpt = None, force: ForceOpt = False,
+    chunk_size: ChunkOpt = None, json: JsonOpt = False,
+) -> None:
+    """Propagate manufacturing tolerances: percentiles of each mode, stroke, force and
+    stress, the probability of yield or of a mode leaving a band, and Sobol' indices."""
+    from cellact.analysis.sample import parse_band, parse_tolerance
+    from cellact.analysis.sample import sample as run
     from cellact.report.tables import Table
 
     design = read_design(file, set_)
     if not vary:
-        raise DesignError("sweep: give one or two --vary KEY=START..STOP:N")
-    if output_file is not None and output_file.suffix.lower() != ".nc":
-        raise DesignError(f"-o {output_file}: expected a .nc (NetCDF) file name")
-    if figure is not None:
-        _check_figure(figure)
-    axes = [parse_axis(design, v) for v in vary]
-    with Progress(TextColumn("sweep"), BarColumn(), TimeElapsedColumn(), console=err,
-                  transient=True) as progress:
-        task = progress.add_task("sweep", total=1.0)
-        ds = run(design, axes, modes, formulation,
-                 progress=lambda f: progress.update(task, completed=f))
-    if output_file is not None:
-        tmp = output_file.with_name(f".{output_file.name}.tmp")
-        ds.to_netcdf(tmp, engine="scipy")
-        tmp.replace(output_file)
-    if figure is not None:
-        _save(sweep_figure(ds), figure)
-    f = ds["natural_frequency"]
-    rows = []
-    for mode in ds["mode"].values:
-        values = f.sel(mode=mode).values
-        rows.append((f"mode {mode}", f"{np.nanmin(values):.4g} Hz", f"{np.nanmax(values):.4g} Hz"))
-    print_table(Table(f"{design.name}: {ds.attrs['varied']} ({int(np.prod(f.shape[:-1]))} points)",
-                      ("", "lowest", "highest"), tuple(rows)))
+        raise DesignError('sample: give at least one --vary KEY="NOMINAL ± TOL"')
+    _check_outputs(output_file, None, [Path(file)] if file else [])
+    tolerances = [parse_tolerance(design, v) for v in vary]
+    bands = [parse_band(b) for b in band or []]
+    with _chunk_progress("sample") as progress:
+        result = run(design, tolerances, distribution, samples, seed, bands, modes,
+                     output=output_file, workers=workers, scheduler=scheduler,
+                     overwrite=force, progress=progress, chunk_size=chunk_size)
+    if json:
+        print_json({"samples": result.samples, "base_samples": result.base_samples,
+                    "distribution": result.distribution, "seed": result.seed,
+                    "percentiles": result.percentiles, "probabilities": result.probabilities,
+                    "sobol": result.sobol, "unusable": result.unusable,
+                    "output": None if output_file is None else str(output_file)})
+        return
+    rows = [(name, *(f"{p[k]:.4g}" for k in ("5", "50", "95")))
+            for name, p in result.percentiles.items()]
+    print_table(Table(f"{design.name}: {result.samples:,} designs ({result.distribution}, "
+                      f"seed {result.seed})", ("output (SI)", "5 %", "50 %", "95 %"),
+                      tuple(rows), note="Over the usable designs."))
+    prob = [(name, f"{p:.4g}") for name, p in result.probabilities.items()
+            if p or name == "unusable" or " outside " in name]
+    print_table(Table("Probabilities", ("event", "probability"), tuple(prob)))
+    names = [t.key for t in result.tolerances]
+    srows = []
+    for output, by in result.sobol.items():
+        if by is None:
+            srows.append((output, *("—" for _ in names)))
+        else:
+            srows.append((output, *(f"{by[k]['S1']:.3f} / {by[k]['ST']:.3f}" for k in names)))
+    print_table(Table("Sobol' indices S1 / ST", ("output", *names), tuple(srows),
+                      note="S1: the share of the variance a value causes alone; ST: with "
+                           "its interactions. — : undefined (constant or invalid points)."))
     if output_file is not None:
         out.print(f"written {output_file}")
 

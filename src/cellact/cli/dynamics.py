@@ -81,15 +81,17 @@ def bode(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
     """Frequency response of an input/output pair, with resonance and antiresonance markers."""
     from cellact.analysis.frequency import frequency_response, log_grid
     from cellact.dynamics.formulations import linearize
-    from cellact.plots.dynamics import bode_figure
 
     design = read_design(file, set_)
+    if figure is not None:
+        _check_figure(figure)
     model = linearize(design, formulation, option_quantity(bias, "voltage", "--bias", "V"))
     grid = log_grid(option_quantity(fmin, "frequency", "--fmin", "Hz"),
                     option_quantity(fmax, "frequency", "--fmax", "Hz"), points)
     fr = frequency_response(model, grid, input, output)
     if figure is not None:
-        _check_figure(figure)
+        from cellact.plots.dynamics import bode_figure  # matplotlib: only for a figure
+
         _save(bode_figure(fr, title=f"{design.name}: {output}/{input}"), figure)
     h = fr.response[0]
     if csv_:
@@ -120,6 +122,7 @@ def bode(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
         print_table(Table(f"{output}/{input} ({formulation})", ("", "value"), tuple(rows),
                           note="Use --csv or --json for the whole response, --figure for "
                                "a plot."))
+    warn(fr.notes)
 
 
 def _check_figure(path: Path) -> None:
@@ -162,7 +165,6 @@ def simulate(
 
     from cellact.analysis import signals
     from cellact.analysis.simulate import simulate as run
-    from cellact.plots.dynamics import time_response_figure
 
     design = read_design(file, set_)
     length = option_quantity(duration, "time", "--duration", "s")
@@ -199,6 +201,8 @@ def simulate(
     if output_file is not None:
         _write_simulation(sim, output_file)
     if figure is not None:
+        from cellact.plots.dynamics import time_response_figure  # matplotlib: only for a figure
+
         series = {f"{k} (nonlinear)": v for k, v in sim.nonlinear.items() if k == "output"}
         series |= {f"{k} (linear)": v for k, v in sim.linear.items() if k == "output"}
         _save(time_response_figure(sim.time, sim.voltage, series, sim.signal), figure)

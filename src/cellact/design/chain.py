@@ -76,11 +76,12 @@ class Design:
     def unit_masses(self) -> tuple[float, ...]:
         """Mass of one unit of each layer, innermost first, kg."""
         masses: list[float] = []
+        suspended = self.suspended_masses
         for k, layer in enumerate(self.layers):
-            if isinstance(layer, LumpedUnit):
+            if layer.kind == "lumped":
                 masses.append(layer.mass)
             else:
-                m_p = self.suspended_masses[k]
+                m_p = suspended[k]
                 assert m_p is not None
                 masses.append(layer.frame_mass + m_p)
         return tuple(masses)
@@ -95,7 +96,7 @@ class Design:
         out: list[float | None] = []
         inner_mass = self.stack.mass
         for k, layer in enumerate(self.layers, start=1):
-            if isinstance(layer, LumpedUnit):
+            if layer.kind == "lumped":
                 out.append(None)
                 inner_mass = layer.mass
                 continue

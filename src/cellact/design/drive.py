@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 from cellact.design.fields import check_fields, choice, number, quantity
 from cellact.errors import DesignError
@@ -69,7 +70,12 @@ class Damping:
     suspension: float = quantity("damping", "viscous damping beside each k_y (viscous)", "c_y",
                                  check="nonnegative", default=0.0)
 
+    #: Constraints between values (see :class:`cellact.design.flexure.FlexureHinge`).
+    constraints: ClassVar[tuple] = (
+        ("ratio", lambda d: d.ratio < 1, "a modal damping ratio must be below 1"),
+    )
+
     def __post_init__(self) -> None:
         check_fields(self)
-        if self.ratio >= 1:
+        if not self.constraints[0][1](self):
             raise DesignError(f"ratio = {self.ratio!r}: expected a modal damping ratio below 1")

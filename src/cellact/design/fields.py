@@ -18,12 +18,20 @@ from cellact.errors import DesignError
 from cellact.units import KINDS, format_quantity
 
 __all__ = ["Spec", "quantity", "quantities", "count", "choice", "number", "text", "part",
-           "specs", "check_fields"]
+           "specs", "check_fields", "RANGES", "RANGE_CHECKS"]
 
-_RANGES = {
+#: The ranges a value can be checked against, as said in an error.
+RANGES = {
     "positive": "greater than zero",
     "nonnegative": "zero or more",
     "acute": "in (0 deg, 90 deg)",
+}
+
+#: The range predicates; they take floats or arrays (a batch checks every point at once).
+RANGE_CHECKS = {
+    "positive": lambda v: v > 0,
+    "nonnegative": lambda v: v >= 0,
+    "acute": lambda v: (v > 0) & (v < math.pi / 2),
 }
 
 
@@ -149,10 +157,8 @@ def check_fields(obj: object) -> None:
 def _check_number(name: str, spec: Spec, value: Any) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise DesignError(f"{name} = {value!r}: expected a number without a unit")
-    ok = {"positive": value > 0, "nonnegative": value >= 0, None: True}[spec.check]
-    if not ok:
-        assert spec.check is not None
-        raise DesignError(f"{name} = {value!r}: expected a number {_RANGES[spec.check]}")
+    if spec.check is not None and not RANGE_CHECKS[spec.check](value):
+        raise DesignError(f"{name} = {value!r}: expected a number {RANGES[spec.check]}")
 
 
 def _check_quantity(name: str, spec: Spec, value: Any) -> None:
@@ -161,12 +167,5 @@ def _check_quantity(name: str, spec: Spec, value: Any) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise DesignError(f"{name} = {value!r}: expected {kind.name} as a finite number in SI")
     shown = format_quantity(float(value), spec.kind, digits=6)
-    ok = {
-        "positive": value > 0,
-        "nonnegative": value >= 0,
-        "acute": 0 < value < math.pi / 2,
-        None: True,
-    }[spec.check]
-    if not ok:
-        assert spec.check is not None
-        raise DesignError(f"{name} = {shown}: expected {kind.name} {_RANGES[spec.check]}")
+    if spec.check is not None and not RANGE_CHECKS[spec.check](value):
+        raise DesignError(f"{name} = {shown}: expected {kind.name} {RANGES[spec.check]}")

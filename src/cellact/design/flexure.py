@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
 
 from cellact.design.fields import check_fields, quantity
 from cellact.errors import DesignError
@@ -36,9 +39,16 @@ class FlexureHinge:
     yield_strength: float | None = quantity("stress", "yield strength (optional)", "σ_y",
                                             default=None)
 
+    #: Constraints between values: (name, predicate, what breaking it means). The file
+    #: reader raises on them; a batch masks the points that break them.
+    constraints: ClassVar[tuple] = (
+        ("thickness", lambda h: h.thickness < h.length,
+         "a flexure thickness not less than its length is not a flexure"),
+    )
+
     def __post_init__(self) -> None:
         check_fields(self)
-        if self.thickness >= self.length:
+        if not self.constraints[0][1](self):
             raise DesignError(
                 f"thickness = {format_quantity(self.thickness, 'length', 6)}: expected less than "
                 f"the flexure length ({format_quantity(self.length, 'length', 6)}); a leaf "
@@ -63,7 +73,7 @@ class FlexureHinge:
 
         .. math:: \sigma = \frac{6 M}{b t_f^2} = \frac{E t_f |\alpha|}{2 L_f}.
         """
-        return self.modulus * self.thickness * abs(rotation) / (2.0 * self.length)
+        return self.modulus * self.thickness * np.abs(rotation) / (2.0 * self.length)
 
     @property
     def yield_rotation(self) -> float | None:

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import ClassVar
+
+import numpy as np
 
 from cellact.design.fields import check_fields, count, part, quantity
 from cellact.design.flexure import FlexureHinge
@@ -65,10 +66,16 @@ class RhombusLayer:
         "length", "in-plane thickness of the oblique links' rigid section (default: rigid)",
         default=None)
 
+    #: Constraints between values (see :class:`FlexureHinge`).
+    constraints: ClassVar[tuple] = (
+        ("oblique_link_length", lambda r: (r.oblique_link_thickness is None)
+         | (r.oblique_link_length > r.flexure.length + r.corner_hinge.length),
+         "the oblique links are not longer than the two flexures they hold"),
+    )
+
     def __post_init__(self) -> None:
         check_fields(self)
-        rigid = self.oblique_link_length - self.flexure.length - self.corner_hinge.length
-        if self.oblique_link_thickness is not None and rigid <= 0:
+        if not self.constraints[0][1](self):
             raise DesignError(
                 f"oblique_link_length = {format_quantity(self.oblique_link_length, 'length', 6)}:"
                 " expected more than the two flexure lengths it holds "
@@ -108,7 +115,7 @@ class RhombusLayer:
     @property
     def displacement_gain(self) -> float:
         """Small-angle displacement amplification cot θ0 (Sec. II)."""
-        return 1.0 / math.tan(self.theta0)
+        return 1.0 / np.tan(self.theta0)
 
     @property
     def strain_gain(self) -> float:

@@ -43,10 +43,16 @@ from scipy.linalg.lapack import dpbsv as _pbsv
 from scipy.optimize import brentq
 
 from cellact.design.load import LoadNetwork
-from cellact.dynamics.parameters import UnitParameters
+from cellact.dynamics.parameters import (
+    UnitParameters,
+    cell_matrices,
+    inertia_terms,
+    rotation_stiffness,
+    source_stiffness,
+)
 from cellact.errors import ModelError
 
-__all__ = ["ChainModel", "BANDWIDTH"]
+__all__ = ["ChainModel", "BANDWIDTH", "load_stamps"]
 
 Array = NDArray[np.float64]
 
@@ -86,17 +92,15 @@ class ChainModel:
         self._load_k, self._load_c = self._load_matrices()
         p = params
         # J(θ) = j_const + j_cos2 cos²θ and dJ/dφ = dj_coef cosθ sinθ (see inertia)
-        self._j_const = p.l1**2 * (p.m1 + 2 * p.m2) + 4 * p.I1
-        self._j_cos2 = p.l1**2 * (4 * p.m1 + 4 * p.m4 + p.m_p)
+        self._j_const, self._j_cos2 = inertia_terms(p)
         self._dj_coef = -2 * self._j_cos2
         self._sin0, self._cos0 = math.sin(p.theta0), math.cos(p.theta0)
         self._k_hinges = 4 * (p.k_a + p.k_c)
         self._k_x2 = 2 * p.k_x * p.l1**2
         self._f_scale = 2 * p.l1
         # EᵀBE without its J/a² part, for u = (Y_i, Y_{i+1}, y_pi)
-        self._const_mass = np.array([[0.0, p.unit_mass / 2, p.m_p / 2],
-                                     [p.unit_mass / 2, 0.0, p.m_p / 2],
-                                     [p.m_p / 2, p.m_p / 2, p.m_p]])
+        rest_mass, _ = cell_matrices(p)
+        self._const_mass = rest_mass - rest_mass[0, 0] * _PATTERN
 
     # ----- geometry and per-unit terms -------------------------------------------------
     def _cs(self, phi: Array) -> tuple[Array, Array]:
@@ -181,13 +185,10 @@ class ChainModel:
 
     def stiffness(self, q: Array) -> sps.csr_matrix:
         """K(q) = ∂²V/∂q², block diagonal, sparse (2N, 2N)."""
-        p = self.p
         phi, _ = self.split(q)
-        c, s = self._cs(phi)
         diag = np.empty(self.nq)
-        diag[0::2] = 4 * (p.k_a + p.k_c) + 2 * p.k_x * p.l1**2 * (s**2 - (c - math.cos(p.theta0))
-                                                                   * c)
-        diag[1::2] = 2 * p.k_y
+        diag[0::2] = rotation_stiffness(self.p, phi)
+        diag[1::2] = 2 * self.p.k_y
         return sps.diags(diag).tocsr()
 
     def generalized_force(self, q: Array, f0: float) -> Array:
@@ -201,7 +202,7 @@ class ChainModel:
         """-∂Q/∂q: the stiffness the sources add about a biased point, sparse (2N, 2N)."""
         phi, _ = self.split(q)
         diag = np.zeros(self.nq)
-        diag[0::2] = 2 * f0 * self.p.l1 * self._cs(phi)[0]
+        diag[0::2] = source_stiffness(self.p, phi, f0)
         return sps.diags(diag).tocsr()
 
     def equilibrium(self, f0: float) -> Array:
@@ -236,23 +237,12 @@ class ChainModel:
     # ----- the load -----------------------------------------------------------------
     def _load_matrices(self) -> tuple[sps.csr_matrix, sps.csr_matrix]:
         """Stiffness and damping of the load network in z, sparse (ndof, ndof)."""
-        n, top = self.ndof, 2 * self.n - 2
-        k = sps.lil_matrix((n, n))
-        c = sps.lil_matrix((n, n))
-        net = self.load
-        if net is not None:
-            r = net.lever
-            k[top, top] += r * r * net.ground_stiffness
-            c[top, top] += r * r * net.ground_damping
-            prev, scale = top, r  # the attachment moves r Y_top
-            for j, (_, kj, cj) in enumerate(net.chain):
-                idx = 2 * self.n + j
-                for mat, val in ((k, kj), (c, cj)):
-                    mat[prev, prev] += scale * scale * val
-                    mat[idx, idx] += val
-                    mat[prev, idx] -= scale * val
-                    mat[idx, prev] -= scale * val
-                prev, scale = idx, 1.0
+        k = sps.lil_matrix((self.ndof, self.ndof))
+        c = sps.lil_matrix((self.ndof, self.ndof))
+        if self.load is not None:
+            for row, col, k_value, c_value in load_stamps(self.load, self.n):
+                k[row, col] += k_value
+                c[row, col] += c_value
         return k.tocsr(), c.tocsr()
 
     def load_stiffness(self) -> sps.csr_matrix:
@@ -354,15 +344,7 @@ class ChainModel:
     def junction_cell(self, q: Array, f0: float = 0.0) -> tuple[Array, Array]:
         """One unit's (M, K) in u = (Y_i, Y_{i+1}, y_pi) at an equilibrium where all units
         are alike, (3, 3) each."""
-        phi = float(self.split(q)[0][0])
-        c = math.cos(self.p.theta0 + phi)
-        a = 2 * self.p.l1 * c
-        mass = self._const_mass + (self._j_const + self._j_cos2 * c * c) / a**2 * _PATTERN
-        k = (self.stiffness(q) + self.force_stiffness(q, f0)).diagonal()
-        stiffness = np.zeros((3, 3))
-        stiffness[:2, :2] = k[0] / a**2 * _PATTERN[:2, :2]
-        stiffness[2, 2] = k[1]
-        return mass, stiffness
+        return cell_matrices(self.p, float(self.split(q)[0][0]), f0)
 
     def junction_force(self, q: Array) -> Array:
         """∂z-components of the unit sources, per newton of f0: Jᵀ ∂Q/∂f0, (2N,)."""
@@ -428,6 +410,27 @@ class ChainModel:
         if info:
             raise ModelError("the mass matrix lost positive definiteness: a unit is at 90 deg")
         return x[:, 0]
+
+
+def load_stamps(net: LoadNetwork, units: int) -> list[tuple[int, int, object, object]]:
+    """The load network's springs and dampers as (row, col, stiffness, damping) entries in z.
+
+    The top junction is z[2N-2]; the chain masses of the network follow the units',
+    z[2N + j]. The attachment moves r Y_top (r the lever), so a spring k to ground adds
+    r²k at the top, and the first chain spring couples r Y_top to its mass. Values may
+    be arrays over a batch of designs.
+    """
+    top = 2 * units - 2
+    r = net.lever
+    stamps: list[tuple[int, int, object, object]] = [
+        (top, top, r * r * net.ground_stiffness, r * r * net.ground_damping)]
+    prev, scale = top, r
+    for j, (_, kj, cj) in enumerate(net.chain):
+        idx = 2 * units + j
+        stamps += [(prev, prev, scale * scale * kj, scale * scale * cj), (idx, idx, kj, cj),
+                   (prev, idx, -scale * kj, -scale * cj), (idx, prev, -scale * kj, -scale * cj)]
+        prev, scale = idx, 1.0
+    return stamps
 
 
 _PATTERN = np.array([[1.0, -1.0, 0.0], [-1.0, 1.0, 0.0], [0.0, 0.0, 0.0]])

@@ -28,7 +28,7 @@ import scipy.sparse as sps
 from cellact.design.chain import Design
 from cellact.design.load import FlappingWingLoad, MassLoad
 from cellact.dynamics.chain import BANDWIDTH, ChainModel
-from cellact.dynamics.damping import damping_matrix
+from cellact.dynamics.damping import damping_terms
 from cellact.dynamics.linear import LinearModel
 from cellact.dynamics.parameters import unit_parameters
 from cellact.errors import ModelError
@@ -86,11 +86,11 @@ def derived(design: Design, bias_voltage: float = 0.0) -> LinearModel:
             outputs[f"load_{j + 1}"] = np.eye(1, model.ndof, 2 * n + j).ravel()
     phi = float(q_star[0])
     assert BANDWIDTH == 3
+    c_sparse, modal = damping_terms(design.damping, mass, stiffness, viscous)
     return LinearModel(
         formulation="derived", convention="energy", units=n, coordinates=names,
         mass=mass, stiffness=stiffness,
-        damping=(damping_matrix(design.damping, mass, stiffness, viscous)
-                 + model.load_damping()).tocsr(),
+        sparse_damping=(c_sparse + model.load_damping()).tocsr(), modal_damping=modal,
         force_input=model.junction_force(q_star), force_per_volt=f_per_v,
         output_rows=outputs, to_paper=jac,
         stroke_gain=2 * params.l1 * math.cos(params.theta0 + phi),
@@ -156,11 +156,11 @@ def paper(design: Design, bias_voltage: float = 0.0) -> LinearModel:
     viscous[0, 0], viscous[1, 1] = 4 * p.hinge_damping, p.suspension_damping
     force = np.zeros(n)
     force[0] = 0.5 * -l1 * math.sin(th)                                   # ½ Ξ, eqs. (8), (10)
+    c_sparse, modal = damping_terms(design.damping, mass, stiffness, sps.csr_matrix(viscous))
     return LinearModel(
         formulation="paper", convention="paper", units=1, coordinates=names,
         mass=mass, stiffness=stiffness,
-        damping=(damping_matrix(design.damping, mass, stiffness, sps.csr_matrix(viscous))
-                 + sps.csr_matrix(c_extra)).tocsr(),
+        sparse_damping=(c_sparse + sps.csr_matrix(c_extra)).tocsr(), modal_damping=modal,
         force_input=force, force_per_volt=p.drive_sign * p.force_per_volt,
         output_rows=outputs, to_paper=sps.eye(2, n, format="csr"), stroke_gain=out,
         operating_point={"bias_voltage": 0.0, "phi": 0.0},

@@ -21,6 +21,7 @@ import numpy as np
 import scipy.sparse as sps
 from numpy.typing import NDArray
 
+from cellact.dynamics.damping import MODAL_ALL_LIMIT, ModalDamping
 from cellact.errors import ModelError
 
 __all__ = ["LinearModel", "StateSpaceArrays", "INPUTS"]
@@ -46,7 +47,7 @@ class StateSpaceArrays:
 
 @dataclass(frozen=True)
 class LinearModel:
-    """A linearised actuator model.
+    r"""A linearised actuator model.
 
     Attributes
     ----------
@@ -58,8 +59,15 @@ class LinearModel:
         N, units in the chain.
     coordinates : tuple of str
         Names of z.
-    mass, stiffness, damping : scipy.sparse matrix
-        M, K, C, (n, n).
+    mass, stiffness : scipy.sparse matrix
+        M, K, (n, n).
+    sparse_damping : scipy.sparse matrix
+        C_s, (n, n): viscous dashpots, Rayleigh's αM + βK and the load's dampers.
+    modal_damping : ModalDamping or None
+        The low-rank modal term :math:`C_m = M\Phi_K\,\mathrm{diag}(2\zeta\omega_k)
+        \Phi_K^T M` (:mod:`cellact.dynamics.damping`): complete for small models,
+        deferred for long chains (the analyses build the modes their band needs). The
+        total C = C_s + C_m is :attr:`damping`.
     force_input : ndarray
         b for the force source f0 (per newton), (n,).
     force_per_volt : float
@@ -84,7 +92,7 @@ class LinearModel:
     coordinates: tuple[str, ...]
     mass: sps.spmatrix
     stiffness: sps.spmatrix
-    damping: sps.spmatrix
+    sparse_damping: sps.spmatrix
     force_input: Array
     force_per_volt: float
     output_rows: dict[str, Array] = field(default_factory=dict)
@@ -92,6 +100,27 @@ class LinearModel:
     stroke_gain: float = 1.0
     operating_point: dict[str, float] = field(default_factory=dict)
     cell: tuple[Array, Array] | None = None
+    modal_damping: ModalDamping | None = None
+
+    @property
+    def damping(self) -> sps.spmatrix:
+        """The whole C = C_s + C_m, sparse (n, n); the modal part dense, so only for models of
+        up to :data:`~cellact.dynamics.damping.MODAL_ALL_LIMIT` coordinates.
+
+        Raises
+        ------
+        ModelError
+            For a longer model with modal damping, whose C would need n² memory: use
+            ``sparse_damping`` and ``modal_damping`` (as the analyses do).
+        """
+        modal = self.modal_damping
+        if modal is None:
+            return self.sparse_damping
+        if self.ndof > MODAL_ALL_LIMIT:
+            raise ModelError(f"the modal damping of a {self.ndof}-coordinate model is kept as "
+                             f"a low-rank modal term; its dense C (more than "
+                             f"{MODAL_ALL_LIMIT} coordinates) is not formed")
+        return (self.sparse_damping + sps.csr_matrix(modal.dense())).tocsr()
 
     @property
     def energy_factor(self) -> float:

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from cellact.analysis.modes import ModesResult
-from cellact.design.chain import Design
 from cellact.design.fields import specs
 from cellact.design.rhombus import RhombusLayer
-from cellact.statics.performance import StaticsResult
+
+if TYPE_CHECKING:  # for the annotations only: analysis.modes imports SciPy
+    from cellact.analysis.modes import ModesResult
+    from cellact.design.chain import Design
+    from cellact.statics.performance import StaticsResult
 
 __all__ = ["design_si", "statics_json", "modes_json", "plain"]
 

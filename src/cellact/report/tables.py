@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from cellact.analysis.modes import ModesResult
-from cellact.design.chain import Design
 from cellact.design.fields import specs
 from cellact.design.rhombus import RhombusLayer
 from cellact.paper import PROTOTYPE_MODES, PROTOTYPE_STATICS
-from cellact.statics.performance import MUSCLE, StaticsResult
 from cellact.units import format_quantity
+
+if TYPE_CHECKING:  # for the annotations only: analysis.modes imports SciPy
+    from cellact.analysis.modes import ModesResult
+    from cellact.design.chain import Design
+    from cellact.statics.performance import StaticsResult
 
 __all__ = ["Table", "show", "design_tables", "statics_tables", "paper_statics_table",
            "modes_table", "paper_modes_table"]
@@ -96,6 +98,8 @@ def design_tables(design: Design) -> list[Table]:
 
 def statics_tables(result: StaticsResult) -> list[Table]:
     """Per-layer and whole-actuator statics."""
+    from cellact.statics.performance import MUSCLE  # already loaded: it made ``result``
+
     layer_rows = []
     for s in result.layers:
         layer_rows.append((

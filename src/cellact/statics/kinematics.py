@@ -32,34 +32,38 @@ __all__ = [
 ]
 
 
-def link_angle(theta0: float, oblique_link_length: float, input_displacement: ArrayLike
+def link_angle(theta0: ArrayLike, oblique_link_length: ArrayLike, input_displacement: ArrayLike
                ) -> NDArray[np.float64]:
     """Angle θ of the oblique links for an input displacement; NaN beyond flat or square."""
-    c = np.cos(theta0) + np.asarray(input_displacement, dtype=float) / (2 * oblique_link_length)
+    c = np.cos(theta0) + np.asarray(input_displacement, dtype=float) / (
+        2 * np.asarray(oblique_link_length))
     with np.errstate(invalid="ignore"):
         return np.where((c <= 1.0) & (c >= 0.0), np.arccos(np.clip(c, 0.0, 1.0)), np.nan)
 
 
-def output_displacement(theta0: float, oblique_link_length: float, input_displacement: ArrayLike
+def output_displacement(theta0: ArrayLike, oblique_link_length: ArrayLike,
+                        input_displacement: ArrayLike
                         ) -> NDArray[np.float64]:
     r"""Output displacement :math:`\Delta y = 2 l_1(\sin\theta - \sin\theta_0)`, signed.
 
     Positive when the output extends. NaN where the input is past flat or square.
     """
     theta = link_angle(theta0, oblique_link_length, input_displacement)
-    return 2 * oblique_link_length * (np.sin(theta) - np.sin(theta0))
+    return 2 * np.asarray(oblique_link_length) * (np.sin(theta) - np.sin(theta0))
 
 
-def small_angle_output(theta0: float, input_displacement: ArrayLike) -> NDArray[np.float64]:
+def small_angle_output(theta0: ArrayLike, input_displacement: ArrayLike) -> NDArray[np.float64]:
     r"""First-order output :math:`\Delta y = -\cot\theta_0\,\Delta x` (Sec. II)."""
     return -np.asarray(input_displacement, dtype=float) / np.tan(theta0)
 
 
-def flat_input_displacement(theta0: float, oblique_link_length: float) -> float:
+def flat_input_displacement(theta0: ArrayLike, oblique_link_length: ArrayLike
+                            ) -> NDArray[np.float64]:
     r"""Expanding input at which the rhombus goes flat: :math:`2 l_1 (1-\cos\theta_0)`."""
-    return float(2 * oblique_link_length * (1 - np.cos(theta0)))
+    return 2 * np.asarray(oblique_link_length) * (1 - np.cos(theta0))
 
 
-def square_input_displacement(theta0: float, oblique_link_length: float) -> float:
+def square_input_displacement(theta0: ArrayLike, oblique_link_length: ArrayLike
+                              ) -> NDArray[np.float64]:
     r"""Contracting input (negative) at which the links stand square: :math:`-2 l_1\cos\theta_0`."""
-    return float(-2 * oblique_link_length * np.cos(theta0))
+    return -2 * np.asarray(oblique_link_length) * np.cos(theta0)
