@@ -4,7 +4,8 @@
 ``rows()`` runs it on :func:`cellact.backends.synthetic.synthetic_chunk`, whose cost per
 design (≈ 1 µs) is that of the batched engine, to measure the machinery alone. Peak memory
 is the resident set of the client and every process under it (the workers of a
-LocalCluster are its children), summed, sampled every 50 ms in a thread.
+LocalCluster are its children), summed, sampled every 0.2 s in a thread (about 1 ms of CPU
+a sample).
 
 Run alone: ``python benchmarks/scale_out.py [DESIGNS]`` (default 10⁸).
 """
@@ -40,7 +41,7 @@ class PeakMemory:
     also the CPU time (s) each used meanwhile (``cpu_client``, ``cpu_children``) and the
     machine's load average at the end (other programs on the machine skew the times)."""
 
-    def __init__(self, interval: float = 0.05) -> None:
+    def __init__(self, interval: float = 0.2) -> None:
         import psutil
 
         self.interval = interval

@@ -166,13 +166,16 @@ def test_truncated_modal_damping_with_a_load_is_close_to_dense_c():
 
 
 # ----- zeros and effective masses ------------------------------------------------------
-@pytest.mark.parametrize("name,sets,bias", [
-    ("paper_prototype", ("chain.units=50",), 0.0),
-    ("paper_prototype", ("chain.units=50",), 60.0),
-    ("flapping_wing", ("chain.units=50",), 0.0),
-], ids=["rest", "bias", "wing"])
-def test_zeros_of_a_long_chain_equal_the_dense_pencil(name, sets, bias):
+@pytest.mark.parametrize("name,sets,bias,path", [
+    ("paper_prototype", ("chain.units=50",), 0.0, "closed form"),
+    ("paper_prototype", ("chain.units=50",), 60.0, "closed form"),
+    ("paper_prototype", ("chain.units=50",), 60.0, "Lanczos"),
+    ("flapping_wing", ("chain.units=50",), 0.0, "Lanczos"),
+], ids=["rest", "bias", "bias-Lanczos", "wing"])
+def test_zeros_of_a_long_chain_equal_the_dense_pencil(name, sets, bias, path):
     model = linearize(_design(name, *sets), bias_voltage=bias)
+    if path == "Lanczos":
+        model = dataclasses.replace(model, cell=None)
     b, c = model.input_vector("voltage"), model.output_vector("output")
     assert collocated_index(b, c) == 2 * 50 - 2  # the sources act at the top only
     dense = transmission_zeros(model)  # Rosenbrock's pencil, dense

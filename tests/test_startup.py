@@ -129,8 +129,8 @@ def _cache_home(monkeypatch, folder: Path) -> None:
     import platformdirs
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(folder))
-    if not str(platformdirs.user_cache_path("pint", appauthor=False)).startswith(str(folder)):
-        pytest.skip("the user cache folder does not follow XDG_CACHE_HOME on this platform")
+    # on Linux the user cache follows XDG_CACHE_HOME (cellact's CI and machines)
+    assert str(platformdirs.user_cache_path("pint", appauthor=False)).startswith(str(folder))
 
 
 def _reads_quantities() -> None:
@@ -159,21 +159,9 @@ def test_registry_without_a_reachable_cache_folder(tmp_path, monkeypatch, fresh_
     assert fresh_registry().cache_folder is None
 
 
-@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0,
-                    reason="permission bits do not stop root from writing")
-def test_registry_with_a_read_only_cache_folder(tmp_path, monkeypatch, fresh_registry):
-    (tmp_path / "pint").mkdir()
-    (tmp_path / "pint").chmod(0o555)
-    try:
-        _cache_home(monkeypatch, tmp_path)
-        _reads_quantities()
-        assert fresh_registry().cache_folder is None
-    finally:
-        (tmp_path / "pint").chmod(0o755)
-
-
 def test_registry_when_the_cache_cannot_be_written(tmp_path, monkeypatch, fresh_registry):
-    # A read-only folder as seen by a user other than root: every write is refused.
+    # A read-only folder as seen by a user other than root (CI runs as root, whom
+    # permission bits do not stop): every write is refused.
     import flexcache
 
     def refuse(*args, **kwargs):

@@ -16,32 +16,42 @@ __all__ = [
     "__version__",
     "CellactError",
     "Design",
+    "DesignBatch",
     "DesignError",
     "DesignFileError",
     "ModelError",
     "StaticsResult",
     "analyze_statics",
     "designs",
+    "evaluate",
     "load_design",
     "loads_design",
+    "sample",
     "save_design",
+    "statics",
     "stroke_curve",
+    "sweep",
 ]
 
 #: Where each public name is defined: ``name -> module``. ``designs`` is itself a module.
 _SOURCES: dict[str, str] = {
     "CellactError": "cellact.errors",
     "Design": "cellact.design",
+    "DesignBatch": "cellact.design.batch",
     "DesignError": "cellact.errors",
     "DesignFileError": "cellact.errors",
     "ModelError": "cellact.errors",
     "StaticsResult": "cellact.statics.performance",
     "analyze_statics": "cellact.statics.performance",
     "designs": "cellact.designs",
+    "evaluate": "cellact.analysis.design_space",
     "load_design": "cellact.design",
     "loads_design": "cellact.design",
+    "sample": "cellact.analysis.sample",
     "save_design": "cellact.design",
+    "statics": "cellact.statics.performance",
     "stroke_curve": "cellact.statics.performance",
+    "sweep": "cellact.analysis.sweep",
 }
 
 
@@ -62,6 +72,10 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:
     from cellact import designs
+    from cellact.analysis.design_space import evaluate
+    from cellact.analysis.sample import sample
+    from cellact.analysis.sweep import sweep
     from cellact.design import Design, load_design, loads_design, save_design
+    from cellact.design.batch import DesignBatch
     from cellact.errors import CellactError, DesignError, DesignFileError, ModelError
-    from cellact.statics.performance import StaticsResult, analyze_statics, stroke_curve
+    from cellact.statics.performance import StaticsResult, analyze_statics, statics, stroke_curve

@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import math
 import pickle
+import re
+import sys
 from dataclasses import dataclass
-from functools import cache
-from typing import TYPE_CHECKING, Any
+from functools import cache, lru_cache
+from typing import TYPE_CHECKING
 
 from cellact.errors import DesignError
 
@@ -95,12 +97,269 @@ def _registry() -> pint.UnitRegistry:
     return ureg
 
 
+# --- the grammar of a quantity --------------------------------------------------------------
+#
+#   quantity := number [ws] unit | number            (ws: spaces or tabs)
+#   number   := [sign] (digits ["." [digits]] | "." digits) [("e" | "E") [sign] digits]
+#   unit     := ["1" [ws] "/" [ws]] factor (sep factor)*
+#   sep      := [ws] ("*" | "·" | "⋅" | "/") [ws] | ws
+#   factor   := name [power] | "(" [ws] name [power] (sep name [power])* [ws] ")" [power]
+#   power    := [ws] ("^" | "**") [ws] [sign] digit | superscript   (|power| <= 4)
+#   name     := a unit of the registry (letters, µ, μ, Ω, °; digits and "_" after the first)
+#
+# ``*``, ``·``, a space and ``/`` bind equally, left to right: "N/m*s" and "N/m s" are N·s/m,
+# as in pint. The space before the unit may be left out when the unit starts with a name
+# ("12N/mm"). Nothing here is evaluated: the number is read by ``float`` and the unit becomes
+# a product of registry names with small whole powers, which pint then converts.
+
+#: Longest text read as a quantity, in characters; a longer one is refused before parsing.
+MAX_LENGTH = 200
+#: Most digits in the number before its exponent (a float has 17 significant digits).
+MAX_DIGITS = 40
+#: Most digits in the number's exponent (``1e999`` is read, and refused as not finite).
+MAX_EXPONENT_DIGITS = 3
+#: Largest power of a unit name or of a parenthesized group, in magnitude (``mm^4``).
+MAX_POWER = 4
+#: Longest unit name, in characters.
+MAX_NAME_LENGTH = 40
+#: Characters of a refused value quoted in an error message; the rest is cut.
+SHOWN_LENGTH = 40
+
+_NUMBER = re.compile(
+    r"(?P<sign>[+-]?)(?P<mantissa>[0-9]+(?:\.[0-9]*)?|\.[0-9]+)"
+    r"(?:[eE](?P<exponent>[+-]?[0-9]+))?", re.ASCII)
+_NAME = re.compile(r"[A-Za-zµμΩ°][A-Za-z0-9_]*")
+_SPACE = re.compile(r"[ \t]*")
+_POWER = re.compile(r"[ \t]*(?:\^|\*\*)[ \t]*(?P<p>[+-]?[0-9]+)", re.ASCII)
+_SUPERSCRIPT = re.compile(r"(?P<p>⁻?[⁰¹²³⁴⁵⁶⁷⁸⁹]+)")
+_SEP = re.compile(r"[ \t]*(?P<op>[*·⋅/])[ \t]*|[ \t]+")
+_SUPER_DIGITS = str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹⁻", "0123456789-")
+_NOT_FINITE = re.compile(r"[-+−]?(?:nan|inf(?:inity)?)\b", re.IGNORECASE)
+_MINUS_SIGNS = "−‐‑‒–—﹣－"
+
+
+class _Refused(Exception):
+    """A grammar error: why, without the field (``parse_quantity`` adds it)."""
+
+
+def _char(text: str, at: int) -> str:
+    """``'x' at character 3`` (1-based), with a hint for look-alike characters."""
+    ch = text[at]
+    hint = " (a Unicode dash; write the ASCII '-')" if ch in _MINUS_SIGNS else ""
+    return f"{ch!r} at character {at + 1}{hint}"
+
+
+def _read_power(text: str, pos: int) -> tuple[int, int]:
+    """An optional power at ``pos``: (power, position after it); (1, pos) when none."""
+    m = _POWER.match(text, pos)
+    if m:
+        digits = m.group("p")
+        at = m.start("p")
+    elif m := _SUPERSCRIPT.match(text, pos):
+        digits = m.group("p").translate(_SUPER_DIGITS)
+        at = m.start("p")
+    else:
+        if text.startswith(("^", "**"), _SPACE.match(text, pos).end()):
+            raise _Refused(f"the power at character {pos + 1} is not a whole number from "
+                           f"{-MAX_POWER} to {MAX_POWER}")
+        return 1, pos
+    if len(digits.lstrip("+-")) > 2 or abs(int(digits)) > MAX_POWER:
+        raise _Refused(f"the power {digits[:8]} at character {at + 1} is too large; powers are "
+                       f"whole numbers from {-MAX_POWER} to {MAX_POWER}")
+    return int(digits), m.end()
+
+
+@lru_cache(maxsize=512)
+def _unit_terms(text: str, offset: int = 0) -> tuple[tuple[str, int], ...]:
+    """The unit ``text`` as (name, power) pairs, in the order written; a :class:`_Refused`
+    when it does not follow the grammar. ``offset`` shifts the character positions told.
+
+    >>> _unit_terms("g*mm^2")
+    (('g', 1), ('mm', 2))
+    >>> _unit_terms("N*mm*s/rad")
+    (('N', 1), ('mm', 1), ('s', 1), ('rad', -1))
+    """
+    pad = " " * offset
+    text = pad + text
+    terms: list[tuple[str, int]] = []
+    pos = offset
+    sign = 1
+    if text.startswith("1", pos):
+        after = _SPACE.match(text, pos + 1).end()
+        if not text.startswith("/", after):
+            raise _Refused(f"a second number at character {pos + 1}; expected one number "
+                           "and its unit")
+        pos = _SPACE.match(text, after + 1).end()
+        sign = -1
+    while True:
+        if pos >= len(text):
+            raise _Refused("the unit ends too soon" if terms or sign < 0 else "no unit")
+        if text[pos] == "(":
+            inner: list[tuple[str, int]] = []
+            pos = _SPACE.match(text, pos + 1).end()
+            inner_sign = 1
+            while True:
+                pos = _name(text, pos, inner, inner_sign)
+                sep = _SEP.match(text, pos)
+                end = _SPACE.match(text, pos).end()
+                if end < len(text) and text[end] == ")":
+                    pos = end + 1
+                    break
+                if not sep or sep.end() >= len(text):
+                    raise _Refused(f"the '(' is not closed; expected ')' at character {pos + 1}")
+                inner_sign = -1 if sep.group("op") == "/" else 1
+                pos = sep.end()
+            power, pos = _read_power(text, pos)
+            terms += [(name, sign * p * power) for name, p in inner]
+        else:
+            pos = _name(text, pos, terms, sign)
+        if pos >= len(text):
+            break
+        sep = _SEP.match(text, pos)
+        if not sep:
+            raise _Refused(f"unexpected {_char(text, pos)}")
+        if sep.end() >= len(text):
+            raise _Refused("the unit ends too soon")
+        sign = -1 if sep.group("op") == "/" else 1
+        pos = sep.end()
+    return tuple(terms)
+
+
+def _name(text: str, pos: int, terms: list[tuple[str, int]], sign: int) -> int:
+    """Read ``name [power]`` at ``pos`` into ``terms``; the position after it."""
+    m = _NAME.match(text, pos)
+    if not m:
+        if text[pos] == "(":
+            raise _Refused(f"parentheses nested at character {pos + 1}; at most one level")
+        if text[pos] == ")":
+            raise _Refused(f"unexpected ')' at character {pos + 1}")
+        if text[pos].isdigit():
+            raise _Refused(f"a number at character {pos + 1} inside the unit; expected one "
+                           "number and its unit")
+        raise _Refused(f"unexpected {_char(text, pos)}")
+    if len(m.group()) > MAX_NAME_LENGTH:
+        raise _Refused(f"a unit name longer than {MAX_NAME_LENGTH} characters at character "
+                       f"{pos + 1}")
+    power, end = _read_power(text, m.end())
+    terms.append((m.group(), sign * power))
+    return end
+
+
+def _split(text: str) -> tuple[float, str | None, int]:
+    """``text`` (stripped, at most :data:`MAX_LENGTH` long) as (number, unit text or None,
+    where the unit starts); a :class:`_Refused` when it is not a number and a unit."""
+    if not text:
+        raise _Refused("it is empty")
+    if _NOT_FINITE.match(text):
+        raise _NotFinite
+    m = _NUMBER.match(text)
+    if not m:
+        if text[0] in _MINUS_SIGNS:
+            raise _Refused(f"it starts with {_char(text, 0)}")
+        raise _Refused(f"it does not start with a number; found {_char(text, 0)}")
+    mantissa, exponent = m.group("mantissa"), m.group("exponent") or ""
+    digits = len(mantissa) - ("." in mantissa)
+    if digits > MAX_DIGITS:
+        raise _Refused(f"the number has {digits} digits; at most {MAX_DIGITS} are read")
+    if len(exponent.lstrip("+-")) > MAX_EXPONENT_DIGITS:
+        raise _Refused(f"the exponent {exponent[:12]} has more than {MAX_EXPONENT_DIGITS} "
+                       "digits")
+    number = float(m.group())
+    if math.isinf(number):
+        raise _NotFinite
+    if number == 0.0 and mantissa.strip("0.") or number != 0.0 and abs(number) < sys.float_info.min:
+        raise _Refused("the number is too small to be represented (below 2.2e-308)")
+    pos = m.end()
+    rest = text[pos:]
+    if not rest:
+        return number, None, pos
+    spaced = _SPACE.match(text, pos).end()
+    ch = text[spaced]
+    if ch in "*/^+-()" and spaced == pos or ch in "*^+-" and spaced > pos:
+        raise _Refused(f"unexpected {_char(text, spaced)}: arithmetic is not evaluated; write "
+                       "one number and its unit")
+    if ch == "1" and spaced > pos or _NAME.match(ch) or ch == "(" and spaced > pos:
+        return number, text[spaced:], spaced
+    if ch.isdigit() or ch == ".":
+        raise _Refused(f"a second number at character {spaced + 1}; expected one number and "
+                       "its unit")
+    raise _Refused(f"unexpected {_char(text, spaced)}")
+
+
+class _NotFinite(Exception):
+    """The number is not finite (NaN, inf or beyond the float range)."""
+
+
+def _shown(raw: object) -> str:
+    """``raw`` as quoted in an error: ``repr``, cut to :data:`SHOWN_LENGTH` characters."""
+    if isinstance(raw, str):
+        text = raw.strip()
+        if len(text) > SHOWN_LENGTH:
+            return f"{text[:SHOWN_LENGTH]!r}… ({len(raw)} characters)"
+        return repr(text)
+    if isinstance(raw, int) and not isinstance(raw, bool) and raw.bit_length() > 128:
+        return f"<an integer of about {int(raw.bit_length() * math.log10(2)) + 1} digits>"
+    try:
+        text = repr(raw)
+    except Exception:  # a repr that fails (an int past Python's digit limit)
+        return f"<a {type(raw).__name__}>"
+    return text if len(text) <= SHOWN_LENGTH else f"{text[:SHOWN_LENGTH]}…"
+
+
+# Unit spellings offered as "did you mean" besides the registry's own names and symbols.
+_COMMON = ("m", "mm", "um", "µm", "nm", "pm", "cm", "km", "micron", "g", "kg", "mg", "N", "mN",
+           "kN", "Pa", "kPa", "MPa", "GPa", "V", "mV", "kV", "J", "mJ", "kJ", "Hz", "kHz", "s",
+           "ms", "us", "rad", "mrad", "deg", "degree")
+
+
+# Spellings that are not names of pint's registry.
+_ALIASES = {"°": "degree"}
+
+
+def _unknown(ureg: pint.UnitRegistry, name: str) -> str:
+    """``unknown unit 'x'; did you mean 'y'?`` with the closest names of the registry."""
+    import difflib
+
+    names = list(dict.fromkeys((*_COMMON, *ureg)))
+    close = difflib.get_close_matches(name, names, n=3, cutoff=0.6)
+    hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+    stem = name.rstrip("0123456789")
+    if stem != name and stem and ureg.parse_unit_name(stem):
+        hint = f"; for a power write {stem}^{name[len(stem):][:2]}"
+    return f"unknown unit {name!r}{hint}"
+
+
+def _parse_unit(ureg: pint.UnitRegistry, text: str, offset: int = 0) -> pint.Unit:
+    """The pint unit of a unit text that follows the grammar; a :class:`_Refused` otherwise
+    (an unknown name, with the closest names of the registry)."""
+    import pint
+
+    powers: dict[str, int] = {}
+    for name, p in _unit_terms(text, offset):
+        name = _ALIASES.get(name, name)
+        if not ureg.parse_unit_name(name):
+            raise _Refused(_unknown(ureg, name))
+        powers[name] = powers.get(name, 0) + p
+    canonical = " * ".join(f"{n} ** {p}" for n, p in powers.items() if p)
+    if not canonical:
+        raise _Refused("the unit cancels out")
+    try:
+        return ureg.parse_units(canonical)
+    except (pint.PintError, ArithmeticError, ValueError, TypeError) as exc:
+        raise _Refused(str(exc).splitlines()[0] if str(exc) else type(exc).__name__) from None
+
+
 def _unit(ureg: pint.UnitRegistry, unit: str) -> pint.Quantity:
-    return ureg.Quantity(1.0, unit)
+    """One of this module's own units (``KINDS``' ``si`` and ``display``) as a quantity."""
+    return ureg.Quantity(1.0, _parse_unit(ureg, unit))
 
 
 def parse_quantity(raw: object, kind: str, field: str) -> float:
     """Parse a value with its unit into an SI float.
+
+    The text follows the grammar at the top of this section (also in ``docs/design-file.md``,
+    "How values are written"): one number, then a unit made of the registry's unit names.
+    Nothing is evaluated, so the time taken is bounded by :data:`MAX_LENGTH`.
 
     Parameters
     ----------
@@ -114,48 +373,67 @@ def parse_quantity(raw: object, kind: str, field: str) -> float:
     Returns
     -------
     float
-        The value in the kind's SI unit.
+        The value in the kind's SI unit: finite, and zero or at least the smallest normal
+        float in magnitude.
 
     Raises
     ------
     DesignError
-        When the value is not a string with a unit of the right dimension.
+        When the value is not a string with a unit of the right dimension, does not follow
+        the grammar, is longer than :data:`MAX_LENGTH`, or is not finite.
     """
     k = KINDS[kind]
     example = f'"{_example(kind)}"'
     if isinstance(raw, bool) or not isinstance(raw, (str, int, float)):
         raise DesignError(
-            f"{field} = {raw!r}: expected {k.name} ({k.dimension}) as a string with its unit, "
-            f"e.g. {example}"
+            f"{field} = {_shown(raw)}: expected {k.name} ({k.dimension}) as a string with its "
+            f"unit, e.g. {example}"
         )
     if not isinstance(raw, str):
         raise DesignError(
-            f"{field} = {raw!r}: expected {k.name} with its unit, as a string, e.g. {example}"
-        )
-    import pint
-
-    ureg = _registry()
-    try:
-        q: Any = ureg.Quantity(raw.strip())
-    except (pint.PintError, ValueError, TypeError, AttributeError, SyntaxError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise DesignError(
-            f"{field} = {raw!r}: cannot read it as a quantity ({reason}); "
-            f"expected {k.name} such as {example}"
-        ) from None
-    if not isinstance(q, pint.Quantity):
-        q = ureg.Quantity(q)
-    if q.unitless:
-        raise DesignError(
-            f"{field} = {raw}: the unit is missing; expected {k.name} ({k.dimension}), "
+            f"{field} = {_shown(raw)}: expected {k.name} with its unit, as a string, "
             f"e.g. {example}"
         )
-    target = _unit(ureg, k.si)
-    if q.dimensionality != target.dimensionality:
-        raise DesignError(f"{field} = {raw}: expected {k.name} ({k.dimension})")
-    value = float(q.to(k.si).magnitude)
+
+    def refuse(reason: str) -> DesignError:
+        return DesignError(f"{field} = {_shown(raw)}: cannot read it as a quantity ({reason}); "
+                           f"expected {k.name} such as {example}")
+
+    if len(raw) > MAX_LENGTH:
+        raise refuse(f"longer than {MAX_LENGTH} characters")
+    text = raw.strip()
+    shown = text.replace("\t", " ")
+    try:
+        number, unit, offset = _split(text)
+        if unit is None:
+            raise DesignError(
+                f"{field} = {shown}: the unit is missing; expected {k.name} ({k.dimension}), "
+                f"e.g. {example}"
+            )
+        _unit_terms(unit, offset)  # the grammar first: a bad text never imports pint
+        ureg = _registry()
+        units = _parse_unit(ureg, unit, offset)
+        target = _unit(ureg, k.si)
+    except _Refused as exc:
+        raise refuse(str(exc)) from None
+    except _NotFinite:
+        raise DesignError(f"{field} = {_shown(raw)}: expected a finite value, e.g. {example}"
+                          ) from None
+    import pint
+
+    if units.dimensionality != target.dimensionality:
+        raise DesignError(f"{field} = {shown}: expected {k.name} ({k.dimension})")
+    try:
+        value = float(ureg.Quantity(number, units).to(k.si).magnitude)
+    except (pint.PintError, ArithmeticError, ValueError, TypeError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise refuse(reason) from None
     if not math.isfinite(value):
-        raise DesignError(f"{field} = {raw}: expected a finite value")
+        raise DesignError(f"{field} = {shown}: expected a finite value (it is {value} "
+                          f"{k.si}), e.g. {example}")
+    if value != 0.0 and abs(value) < sys.float_info.min:
+        raise DesignError(f"{field} = {shown}: too small to be represented in {k.si} "
+                          f"(below 2.2e-308)")
     return value
 
 
@@ -216,8 +494,11 @@ def format_si(value: float, kind: str) -> str:
     factor = _factor(k.display, k.si)
     shown = value / factor
     text = f"{shown!r} {k.display}"
-    if parse_quantity(text, kind, "round trip") == value:
-        return _trim(text)
+    try:
+        if math.isfinite(shown) and parse_quantity(text, kind, "round trip") == value:
+            return _trim(text)
+    except DesignError:  # e.g. a value too large for the display unit: SI is exact
+        pass
     return f"{value!r} {k.si}"
 
 

@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from cellact.design.batch import DesignBatch
 from cellact.design.chain import Design
-from cellact.dynamics.batched import natural_frequencies, output_zeros
+from cellact.dynamics.batched import frequencies_and_zeros
 from cellact.errors import DesignError
 from cellact.statics.performance import PROBLEMS, statics
 
@@ -103,8 +103,8 @@ def _evaluate_block(batch: DesignBatch, out: dict[str, NDArray[Any]], rows: slic
     status = np.zeros(batch.size, dtype=np.uint8)
     for problem in batch.problems():
         status[problem.failed] |= STATUS[problem.reason][0]
-    out["natural_frequency"][rows] = natural_frequencies(batch, modes)
-    out["zero_frequency"][rows] = output_zeros(batch, 1)[:, 0]
+    out["natural_frequency"][rows], zero = frequencies_and_zeros(batch, modes, 1)
+    out["zero_frequency"][rows] = zero[:, 0]
     if with_statics:
         result = statics(batch, voltage)
         for name, flag in result.problems().items():

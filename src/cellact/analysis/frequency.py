@@ -125,7 +125,8 @@ def _superposition(model: LinearModel, b: NDArray, c: NDArray,
     """
     modal = model.modal_damping
     cs = model.sparse_damping.tocoo()
-    support = np.unique(np.concatenate((cs.row, cs.col)))
+    live = cs.data != 0
+    support = np.unique(np.concatenate((cs.row[live], cs.col[live])))
     if len(support) > _LOW_RANK:
         return None
     if modal is not None and modal.complete:
@@ -151,18 +152,17 @@ def _superposition(model: LinearModel, b: NDArray, c: NDArray,
         step = max(1, _CHUNK // len(lam))
         return np.concatenate([(1.0 / (lam - w[i:i + step]**2 + 1j * w[i:i + step] * rates))
                                @ weight for i in range(0, len(omega), step)])
-    inv_d = 1.0 / (lam[None, :] - w**2 + 1j * w * rates[None, :])  # (nf, K), K small here
+    # C_s = V diag(s) Vᵀ of rank r on its few coordinates; K ≤ 600 modes here
+    inv_d = 1.0 / (lam[None, :] - w**2 + 1j * w * rates[None, :])  # (nf, K)
+    s_vals, s_vecs = np.linalg.eigh(_block(model.sparse_damping, support))
+    keep = np.abs(s_vals) > 1e-12 * np.max(np.abs(s_vals))
+    wv = phi_v.T @ s_vecs[:, keep]                               # ΦᵀV, (K, r)
+    cap = np.einsum("kr,fk,ks->frs", wv, inv_d, wv)              # (nf, r, r)
+    cap += np.eye(keep.sum()) / (1j * omega[:, None, None] * s_vals[keep][None, None, :])
+    left = (inv_d * phi_c) @ wv                                  # (nf, r)
+    right = (inv_d * phi_b) @ wv
     h = inv_d @ (phi_c * phi_b)
-    if len(support):
-        s_vals, s_vecs = np.linalg.eigh(_block(model.sparse_damping, support))
-        keep = np.abs(s_vals) > 1e-12 * np.max(np.abs(s_vals))
-        wv = phi_v.T @ s_vecs[:, keep]                           # (K, r)
-        cap = np.einsum("kr,fk,ks->frs", wv, inv_d, wv)
-        cap += np.eye(keep.sum()) / (1j * omega[:, None, None] * s_vals[keep][None, None, :])
-        left = (inv_d * phi_c) @ wv                              # (nf, r)
-        right = (inv_d * phi_b) @ wv
-        h = h - np.einsum("fr,fr->f", left, np.linalg.solve(cap, right[..., None])[..., 0])
-    return h
+    return h - np.einsum("fr,fr->f", left, np.linalg.solve(cap, right[..., None])[..., 0])
 
 
 def _block(matrix: sps.spmatrix, rows: NDArray) -> NDArray[np.float64]:
@@ -189,7 +189,7 @@ def _banded(model: LinearModel, b: NDArray, c: NDArray,
     for band, x in zip(bands, mats, strict=True):
         np.add.at(band, (u + x.row - x.col, x.col), x.data)
     count = 0 if modal is None else modal.count
-    has_cs = mats[2].nnz > 0
+    has_cs = bool(np.any(mats[2].data != 0))
     rhs = b.astype(complex) if count == 0 or not has_cs else \
         np.column_stack((b, modal.mass_shapes)).astype(complex)
     out = np.empty(len(omega), dtype=complex)

@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from cellact.dynamics.damping import MODAL_MARGIN, MODAL_MAX_MODES, ModalDamping
 from cellact.dynamics.linear import LinearModel
+from cellact.dynamics.uniform_chain import chain_eigenvalues
 from cellact.errors import ModelError
 
 __all__ = ["Mode", "ModesResult", "natural_modes", "transmission_zeros", "analyze_modes",
@@ -133,21 +134,11 @@ def uniform_chain_modes(model: LinearModel, lowest: int | None = None) -> tuple[
 
 
 def uniform_chain_eigenvalues(model: LinearModel) -> tuple[Array, Array]:
-    """(λ, κ): the 2N eigenvalues ω² of a uniform chain (unsorted) and the wave number of
-    each (:func:`uniform_chain_modes`), O(N)."""
+    """(λ, κ): the 2N eigenvalues ω² of a uniform chain, ascending, and the wave number of
+    each (:func:`cellact.dynamics.uniform_chain.chain_eigenvalues`, the closed form the
+    batched sweeps use too), O(N)."""
     assert model.cell is not None
-    m, k = model.cell
-    n = model.units
-    kappa = (2 * np.arange(1, n + 1) - 1) * math.pi / (2 * n)
-    c = np.cos(kappa)
-    a = m[0, 0] * m[2, 2] - m[0, 2] ** 2 + c * (m[0, 1] * m[2, 2] - m[0, 2] * m[1, 2])
-    b = (-(k[0, 0] * m[2, 2] + m[0, 0] * k[2, 2]) + 2 * k[0, 2] * m[0, 2]
-         + c * (-(k[0, 1] * m[2, 2] + m[0, 1] * k[2, 2]) + k[0, 2] * m[1, 2] + m[0, 2] * k[1, 2]))
-    c0 = k[0, 0] * k[2, 2] - k[0, 2] ** 2 + c * (k[0, 1] * k[2, 2] - k[0, 2] * k[1, 2])
-    root = np.sqrt(b * b - 4 * a * c0)
-    q = -0.5 * (b + np.copysign(root, b))
-    lam = np.concatenate((q / a, c0 / q))
-    return lam, np.concatenate((kappa, kappa))
+    return chain_eigenvalues(model.cell, model.units, top="free")
 
 
 def uniform_chain_values(model: LinearModel, lam: Array, kap: Array,
@@ -155,11 +146,11 @@ def uniform_chain_values(model: LinearModel, lam: Array, kap: Array,
     r"""Entries ``rows`` of the M-normalised closed-form modes (λ_k, κ_k), (len(rows), K).
 
     In u = (Y_i, Y_{i+1}, y_pi) = T (sin((i-1)κ), sin(iκ)), :math:`T = [[1, 0], [0, 1],
-    [lpha, \gamma]]` with :math:`lpha = -D_{20}/D_{22}`, :math:`\gamma = -D_{21}/D_{22}`,
+    [\alpha, \gamma]]` with :math:`\alpha = -D_{20}/D_{22}`, :math:`\gamma = -D_{21}/D_{22}`,
     the mass norm is :math:`z^TMz = G_{00}S_{aa} + G_{11}S_{bb} + 2G_{01}S_{ab}`,
     :math:`G = T^T M_{cell} T`, with the sums over the units (κ = (2k-1)π/(2N))
     :math:`S_{aa} = \sum\sin^2((i-1)\kappa) = (N-1)/2`, :math:`S_{bb} = (N+1)/2`,
-    :math:`S_{ab} = 	frac N2\cos\kappa` (``docs/dynamics.md``, "Modes"). O(len(rows) K)
+    :math:`S_{ab} = \tfrac N2\cos\kappa` (``docs/dynamics.md``, "Modes"). O(len(rows) K)
     time and memory: the values at a few rows of all 2N modes cost O(N).
     """
     assert model.cell is not None
@@ -192,7 +183,9 @@ def transmission_zeros(model: LinearModel, input: str = "voltage", output: str =
     one and the same coordinate (the derived formulation's force input and top output:
     all units alike, the sources cancel at the inner junctions, b ∝ e_top; checked here,
     not assumed), the zeros are the natural frequencies of the model with that coordinate
-    clamped, a banded problem for shift-invert Lanczos; otherwise the sparse pencil.
+    clamped: in closed form for a uniform chain clamped at its top
+    (:func:`cellact.dynamics.uniform_chain.chain_eigenvalues`), otherwise a banded problem
+    for shift-invert Lanczos. Any other pair: the sparse pencil.
     """
     b = model.input_vector(input)
     c = model.output_vector(output)
@@ -214,6 +207,10 @@ def transmission_zeros(model: LinearModel, input: str = "voltage", output: str =
         raise ModelError(f"the zeros of a {model.units}-unit chain need a dense problem; "
                          "ask for the lowest few (--lowest K)")
     index = collocated_index(b, c)
+    if index is not None and model.cell is not None and index == 2 * model.units - 2:
+        lam, _ = chain_eigenvalues(model.cell, model.units, lowest=lowest, top="clamped")
+        lam = lam[np.isfinite(lam)]
+        return np.sqrt(np.clip(lam, 0.0, None)) / (2 * math.pi)
     if index is not None:
         keep = np.delete(np.arange(n), index)
         k_r = model.stiffness.tocsr()[keep][:, keep].tocsc()
@@ -281,9 +278,11 @@ def modal_damping_note(model: LinearModel, fmax_hz: float) -> str | None:
     top = float(modal.omega[-1])
     if top > 2 * math.pi * MODAL_MARGIN * fmax_hz:
         return None
+    rest = ("damped only by the load's dampers" if np.any(model.sparse_damping.data != 0)
+            else "undamped")
     return (f"modal damping acts on the lowest {modal.count} of {model.ndof} modes (up to "
-            f"{top / (2 * math.pi):.4g} Hz); the modes above are damped only by the "
-            "sparse dampers (load, viscous): see docs/scaling.md")
+            f"{top / (2 * math.pi):.4g} Hz); the modes above are {rest} (see "
+            "docs/scaling.md)")
 
 
 def _describe(shape_q: Array, stroke_gain: float, units: int) -> str:

@@ -264,8 +264,7 @@ def sample(design: Design, tolerances: Sequence[Tolerance], distribution: str = 
     inputs = {t.key: (("sample",), "f8", {"units": t.unit, "display_units": t.display,
                                           "long_name": f"sampled {t.key}"})
               for t in tolerances}
-    schema = result_schema(("sample",), {"sample": ("sample", np.arange(total))}, modes,
-                           attrs, inputs)
+    schema = result_schema(("sample",), {}, modes, attrs, inputs)  # no index: 8 B a design
     sink = _sink(output, schema, "sample", overwrite)
     task = SampleChunk(design, key, base, seed, plan, modes, voltage)
     ds = map_chunks(task, plan, sink=sink, workers=workers, scheduler=scheduler,

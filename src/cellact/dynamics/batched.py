@@ -29,7 +29,8 @@ from cellact.dynamics.chain import load_stamps
 from cellact.dynamics.parameters import unit_cell, unit_parameters
 from cellact.dynamics.uniform_chain import chain_eigenvalues
 
-__all__ = ["natural_frequencies", "output_zeros", "junction_matrices", "DENSE_BATCH_LIMIT"]
+__all__ = ["natural_frequencies", "output_zeros", "frequencies_and_zeros", "junction_matrices",
+           "DENSE_BATCH_LIMIT"]
 
 Array = NDArray[np.float64]
 
@@ -42,18 +43,28 @@ def natural_frequencies(design: Design | DesignBatch, modes: int) -> Array:
 
     NaN past a design's last mode (a single unit has two).
     """
-    return _frequencies(design, modes, top="free")
+    return frequencies_and_zeros(design, modes, 0)[0]
 
 
 def output_zeros(design: Design | DesignBatch, count: int) -> Array:
     """The lowest ``count`` zeros of the top output's response to the sources, Hz,
     ``(B, count)``: the natural frequencies with the top junction held."""
-    return _frequencies(design, count, top="clamped")
+    return frequencies_and_zeros(design, 0, count)[1]
 
 
-def _frequencies(design: Design | DesignBatch, count: int, top: str) -> Array:
+def frequencies_and_zeros(design: Design | DesignBatch, modes: int, zeros: int
+                          ) -> tuple[Array, Array]:
+    """The lowest ``modes`` natural frequencies and ``zeros`` zeros of every design, Hz,
+    shapes ``(B, modes)`` and ``(B, zeros)``, from one evaluation of the unit cell."""
     batch = design if isinstance(design, DesignBatch) else DesignBatch(design)
     cell = unit_cell(unit_parameters(batch, drive=False))
+    return (_frequencies(batch, cell, modes, "free"),
+            _frequencies(batch, cell, zeros, "clamped"))
+
+
+def _frequencies(batch: DesignBatch, cell: Any, count: int, top: str) -> Array:
+    if count == 0:
+        return np.empty((batch.size, 0))
     units = batch.chain.units
     if batch.load is None:
         lam, _ = chain_eigenvalues(cell, units, count, top)

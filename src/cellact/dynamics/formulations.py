@@ -14,7 +14,9 @@ r"""The two formulations of the linear model, chosen by name.
     (the DC gain factor of Sec. IV-B).
 
 The two give the same frequencies and zeros; the paper's force input is half the
-derived one (``docs/paper-errata.md``).
+derived one (``docs/paper-errata.md``). Both carry their damping as a sparse part and a
+modal term (:func:`cellact.dynamics.damping.damping_terms`), so that linearising a long
+chain forms no dense matrix.
 """
 
 from __future__ import annotations
