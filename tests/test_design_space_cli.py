@@ -42,6 +42,22 @@ def test_sweep_on_two_workers_writes_the_same_file(cli, tmp_path):
         assert ds["status"].attrs["flag_meanings"].split()[0] == "invalid_value"
 
 
+def test_sweep_on_an_existing_scheduler(cli, tmp_path):
+    """--scheduler ADDRESS: the user's own cluster (here a LocalCluster started by the test),
+    the same code path as --workers, the same file."""
+    from distributed import Client
+
+    from cellact.backends.run import local_cluster
+
+    serial, remote = tmp_path / "serial.nc", tmp_path / "remote.nc"
+    assert cli("sweep", *GRID, "-o", str(serial)).code == 0
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        run = cli("sweep", *GRID, "-o", str(remote), "--scheduler", cluster.scheduler_address)
+        assert run.code == 0, run.stderr
+        assert len(client.scheduler_info()["workers"]) == 2
+    assert serial.read_bytes() == remote.read_bytes()
+
+
 def test_zarr_serial_and_two_workers_agree(cli, tmp_path):
     grid = ["--vary", "layer2.theta0=2 deg..40 deg:60", "--vary",
             "layer2.flexure.thickness=0.05 mm..0.4 mm:50", "--vary", "chain.units=1..3:3",

@@ -184,3 +184,37 @@ def test_registry_with_a_truncated_cache_file(tmp_path, monkeypatch, fresh_regis
     fresh_registry.cache_clear()
     _reads_quantities()
     assert fresh_registry().cache_folder is None
+
+
+def _validate_in(cache: Path, tmp_path: Path, *args: str) -> tuple[dict, str]:
+    """``cellact validate --json ARGS`` in a fresh interpreter whose user cache is ``cache``:
+    the probe report and what it printed."""
+    out = tmp_path / "printed.json"
+    code = (f"import os, contextlib\nos.environ['XDG_CACHE_HOME'] = {str(cache)!r}\n"
+            f"with open({str(out)!r}, 'w') as f, contextlib.redirect_stdout(f):\n"
+            "    from cellact.cli import main\n    main()\n")
+    report = _probe(tmp_path, code, "validate", "--json", *args)
+    return report, out.read_text()
+
+
+def test_known_conversions_need_no_pint(tmp_path):
+    """The first run converts with pint and remembers the factors; a second run with the
+    same units reads and shows every quantity without importing pint, to the same floats."""
+    cache = tmp_path / "cache"
+    first, printed_first = _validate_in(cache, tmp_path, "three_layer")
+    assert "pint" in first["modules"]
+    saved = list((cache / "cellact").glob("conversions-*.json"))
+    assert len(saved) == 1 and json.loads(saved[0].read_text())
+    second, printed_second = _validate_in(cache, tmp_path, "three_layer")
+    assert "pint" not in second["modules"]
+    assert printed_second == printed_first  # the same SI floats, to the last digit
+
+
+def test_a_corrupt_conversion_cache_is_ignored(tmp_path):
+    cache = tmp_path / "cache"
+    _validate_in(cache, tmp_path)
+    saved = next((cache / "cellact").glob("conversions-*.json"))
+    saved.write_text('{"N/mm|N/m": "not a number"')  # cut short, and of the wrong type
+    report, printed = _validate_in(cache, tmp_path)
+    assert report["status"] in (0, None) and json.loads(printed)["layers"][1]["k_x"] == 12000.0
+    assert json.loads(saved.read_text())["N/mm|N/m"] == 1000.0  # rewritten whole

@@ -6,15 +6,23 @@ dimension each kind of field must have, and in which unit people read it
 (mm, µm, g, deg). Parsing uses pint; nothing else in the package imports it.
 
 pint is imported on the first quantity read or shown, not with this module: the design
-modules import this one, and ``cellact --help`` reads no quantity.
+modules import this one, and ``cellact --help`` reads no quantity. Each conversion factor
+pint computes (a unit text to an SI unit) is remembered in the user's cache folder, so
+that a later run that reads and shows the same units needs no pint at all (``cellact
+validate`` starts in half the time); the cache is keyed by the pint and cellact versions,
+and a missing, unreadable or unwritable cache only means pint is imported again.
 """
 
 from __future__ import annotations
 
+import atexit
+import json
 import math
+import os
 import pickle
 import re
 import sys
+import tempfile
 from dataclasses import dataclass
 from functools import cache, lru_cache
 from typing import TYPE_CHECKING
@@ -24,7 +32,8 @@ from cellact.errors import DesignError
 if TYPE_CHECKING:
     import pint
 
-__all__ = ["Kind", "KINDS", "parse_quantity", "to_display", "format_quantity", "format_si"]
+__all__ = ["Kind", "KINDS", "parse_quantity", "parse_number", "to_display", "format_quantity",
+           "format_si"]
 
 
 @dataclass(frozen=True)
@@ -129,13 +138,19 @@ _NUMBER = re.compile(
     r"(?P<sign>[+-]?)(?P<mantissa>[0-9]+(?:\.[0-9]*)?|\.[0-9]+)"
     r"(?:[eE](?P<exponent>[+-]?[0-9]+))?", re.ASCII)
 _NAME = re.compile(r"[A-Za-zµμΩ°][A-Za-z0-9_]*")
-_SPACE = re.compile(r"[ \t]*")
 _POWER = re.compile(r"[ \t]*(?:\^|\*\*)[ \t]*(?P<p>[+-]?[0-9]+)", re.ASCII)
 _SUPERSCRIPT = re.compile(r"(?P<p>⁻?[⁰¹²³⁴⁵⁶⁷⁸⁹]+)")
 _SEP = re.compile(r"[ \t]*(?P<op>[*·⋅/])[ \t]*|[ \t]+")
 _SUPER_DIGITS = str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹⁻", "0123456789-")
 _NOT_FINITE = re.compile(r"[-+−]?(?:nan|inf(?:inity)?)\b", re.IGNORECASE)
 _MINUS_SIGNS = "−‐‑‒–—﹣－"
+
+
+def _skip(text: str, pos: int) -> int:
+    """The position after the blanks (spaces and tabs) at ``pos``."""
+    while pos < len(text) and text[pos] in " \t":
+        pos += 1
+    return pos
 
 
 class _Refused(Exception):
@@ -159,7 +174,7 @@ def _read_power(text: str, pos: int) -> tuple[int, int]:
         digits = m.group("p").translate(_SUPER_DIGITS)
         at = m.start("p")
     else:
-        if text.startswith(("^", "**"), _SPACE.match(text, pos).end()):
+        if text.startswith(("^", "**"), _skip(text, pos)):
             raise _Refused(f"the power at character {pos + 1} is not a whole number from "
                            f"{-MAX_POWER} to {MAX_POWER}")
         return 1, pos
@@ -185,23 +200,23 @@ def _unit_terms(text: str, offset: int = 0) -> tuple[tuple[str, int], ...]:
     pos = offset
     sign = 1
     if text.startswith("1", pos):
-        after = _SPACE.match(text, pos + 1).end()
+        after = _skip(text, pos + 1)
         if not text.startswith("/", after):
             raise _Refused(f"a second number at character {pos + 1}; expected one number "
                            "and its unit")
-        pos = _SPACE.match(text, after + 1).end()
+        pos = _skip(text, after + 1)
         sign = -1
     while True:
         if pos >= len(text):
             raise _Refused("the unit ends too soon" if terms or sign < 0 else "no unit")
         if text[pos] == "(":
             inner: list[tuple[str, int]] = []
-            pos = _SPACE.match(text, pos + 1).end()
+            pos = _skip(text, pos + 1)
             inner_sign = 1
             while True:
                 pos = _name(text, pos, inner, inner_sign)
                 sep = _SEP.match(text, pos)
-                end = _SPACE.match(text, pos).end()
+                end = _skip(text, pos)
                 if end < len(text) and text[end] == ")":
                     pos = end + 1
                     break
@@ -267,13 +282,13 @@ def _split(text: str) -> tuple[float, str | None, int]:
     number = float(m.group())
     if math.isinf(number):
         raise _NotFinite
-    if number == 0.0 and mantissa.strip("0.") or number != 0.0 and abs(number) < sys.float_info.min:
+    if (number == 0.0 and mantissa.strip("0.")) or 0.0 < abs(number) < sys.float_info.min:
         raise _Refused("the number is too small to be represented (below 2.2e-308)")
     pos = m.end()
     rest = text[pos:]
     if not rest:
         return number, None, pos
-    spaced = _SPACE.match(text, pos).end()
+    spaced = _skip(text, pos)
     ch = text[spaced]
     if ch in "*/^+-()" and spaced == pos or ch in "*^+-" and spaced > pos:
         raise _Refused(f"unexpected {_char(text, spaced)}: arithmetic is not evaluated; write "
@@ -349,6 +364,79 @@ def _parse_unit(ureg: pint.UnitRegistry, text: str, offset: int = 0) -> pint.Uni
         raise _Refused(str(exc).splitlines()[0] if str(exc) else type(exc).__name__) from None
 
 
+class _WrongDimension(Exception):
+    """The unit has another dimension than the one asked for."""
+
+
+@cache
+def _conversions() -> dict[str, float]:
+    """Conversion factors remembered from earlier runs: ``"unit|si" -> factor``."""
+    try:
+        with open(_conversions_path(), encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError):
+        return {}
+    ok = isinstance(data, dict) and all(isinstance(v, float) for v in data.values())
+    return data if ok else {}
+
+
+@cache
+def _conversions_path() -> str:
+    from importlib.metadata import version
+
+    import platformdirs
+
+    from cellact import __version__
+
+    folder = platformdirs.user_cache_path("cellact", appauthor=False)
+    return str(folder / f"conversions-pint{version('pint')}-cellact{__version__}.json")
+
+
+_NEW_CONVERSIONS: dict[str, float] = {}
+
+
+def _save_conversions() -> None:
+    """Write the conversions learnt in this run (atomically; any failure is silent)."""
+    if not _NEW_CONVERSIONS:
+        return
+    path = _conversions_path()
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        data = {**_conversions(), **_NEW_CONVERSIONS}
+        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), suffix=".tmp")
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            json.dump(data, f)
+        os.replace(tmp, path)
+    except OSError:
+        pass
+
+
+atexit.register(_save_conversions)
+
+
+def _conversion(unit: str, si: str, offset: int = 0) -> float:
+    """The factor f such that ``number unit`` is ``number * f`` in ``si``.
+
+    From the conversion cache when this unit text was converted before, else by pint (and
+    then remembered); the same product either way, so a run gives the same floats whether
+    pint was imported or not. Raises :class:`_Refused` (not a unit of the registry) or
+    :class:`_WrongDimension`.
+    """
+    key = f"{unit}|{si}"
+    known = _conversions().get(key, _NEW_CONVERSIONS.get(key))
+    if known is not None:
+        return known
+    ureg = _registry()
+    units = _parse_unit(ureg, unit, offset)
+    target = _unit(ureg, si)
+    if units.dimensionality != target.dimensionality:
+        raise _WrongDimension
+    factor = float(ureg.Quantity(1.0, units).to(si).magnitude)
+    if math.isfinite(factor) and factor > 0:
+        _NEW_CONVERSIONS[key] = factor
+    return factor
+
+
 def _unit(ureg: pint.UnitRegistry, unit: str) -> pint.Quantity:
     """One of this module's own units (``KINDS``' ``si`` and ``display``) as a quantity."""
     return ureg.Quantity(1.0, _parse_unit(ureg, unit))
@@ -402,7 +490,9 @@ def parse_quantity(raw: object, kind: str, field: str) -> float:
     if len(raw) > MAX_LENGTH:
         raise refuse(f"longer than {MAX_LENGTH} characters")
     text = raw.strip()
-    shown = text.replace("\t", " ")
+    shown = text.replace("\t", " ")  # unquoted, in the messages past the grammar
+    if len(shown) > SHOWN_LENGTH:
+        shown = f"{shown[:SHOWN_LENGTH]}… ({len(raw)} characters)"
     try:
         number, unit, offset = _split(text)
         if unit is None:
@@ -411,30 +501,43 @@ def parse_quantity(raw: object, kind: str, field: str) -> float:
                 f"e.g. {example}"
             )
         _unit_terms(unit, offset)  # the grammar first: a bad text never imports pint
-        ureg = _registry()
-        units = _parse_unit(ureg, unit, offset)
-        target = _unit(ureg, k.si)
+        value = number * _conversion(unit, k.si, offset)
     except _Refused as exc:
         raise refuse(str(exc)) from None
     except _NotFinite:
         raise DesignError(f"{field} = {_shown(raw)}: expected a finite value, e.g. {example}"
                           ) from None
-    import pint
-
-    if units.dimensionality != target.dimensionality:
-        raise DesignError(f"{field} = {shown}: expected {k.name} ({k.dimension})")
-    try:
-        value = float(ureg.Quantity(number, units).to(k.si).magnitude)
-    except (pint.PintError, ArithmeticError, ValueError, TypeError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise refuse(reason) from None
+    except _WrongDimension:
+        raise DesignError(f"{field} = {shown}: expected {k.name} ({k.dimension})") from None
     if not math.isfinite(value):
         raise DesignError(f"{field} = {shown}: expected a finite value (it is {value} "
                           f"{k.si}), e.g. {example}")
-    if value != 0.0 and abs(value) < sys.float_info.min:
+    if number != 0.0 and abs(value) < sys.float_info.min:  # underflows in SI
         raise DesignError(f"{field} = {shown}: too small to be represented in {k.si} "
                           f"(below 2.2e-308)")
     return value
+
+
+def parse_number(raw: object, field: str) -> float:
+    """A plain number without a unit (a count, a ratio, a percentage), read by the number
+    rule of the quantity grammar: finite, ASCII digits, no expression.
+
+    >>> parse_number(" 12.5e-1 ", "--vary chain.units start")
+    1.25
+    """
+    text = str(raw).strip()
+    try:
+        if len(text) > MAX_LENGTH:
+            raise _Refused(f"it is longer than {MAX_LENGTH} characters")
+        number, unit, _ = _split(text)
+    except _NotFinite:
+        raise DesignError(f"{field} = {_shown(raw)}: expected a finite number") from None
+    except _Refused as exc:
+        raise DesignError(f"{field} = {_shown(raw)}: {exc}; expected a plain number such as "
+                          "2.5") from None
+    if unit is not None:
+        raise DesignError(f"{field} = {_shown(raw)}: expected a number without a unit")
+    return number
 
 
 def _example(kind: str) -> str:
@@ -460,8 +563,7 @@ def _example(kind: str) -> str:
 
 
 def _factor(unit: str, si: str) -> float:
-    ureg = _registry()
-    return float(_unit(ureg, unit).to(si).magnitude)
+    return _conversion(unit, si)
 
 
 def to_display(value: float, kind: str, unit: str | None = None) -> float:

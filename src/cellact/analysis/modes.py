@@ -107,18 +107,10 @@ def natural_modes(model: LinearModel, lowest: int | None = None) -> tuple[Array,
 def uniform_chain_modes(model: LinearModel, lowest: int | None = None) -> tuple[Array, Array]:
     r"""All 2N modes of a chain of identical units with a free top, in closed form.
 
-    Condensing each unit's y_p out of its dynamic stiffness :math:`D = K - \lambda M`
-    (u = Y_i, Y_{i+1}, y_pi; the unit is symmetric under Y_i ↔ Y_{i+1}) leaves
-    :math:`d = D_{00} - D_{02}^2/D_{22}` on the diagonal and
-    :math:`\beta = D_{01} - D_{02}D_{12}/D_{22}` between neighbouring junctions:
-    the junction equations :math:`\beta Y_{j-1} + 2d\,Y_j + \beta Y_{j+1} = 0` are
-    solved by :math:`Y_j = \sin((j-1)\kappa)` with :math:`\cos\kappa = -d/\beta`, which
-    meets the grounded base (Y_1 = 0). The free top, :math:`\beta Y_N + d\,Y_{N+1} = 0`,
-    reduces to :math:`\cos N\kappa = 0`: :math:`\kappa_k = (2k-1)\pi/(2N)`, k = 1..N.
-    For each :math:`\kappa_k`, :math:`D_{22}(d + \beta\cos\kappa_k) = 0` is a quadratic in
-    :math:`\lambda = \omega^2` whose two roots are one mode in each band: 2N eigenvalues
-    in O(N), and the shapes (with :math:`y_{pi} = -(D_{20}Y_i + D_{21}Y_{i+1})/D_{22}`,
-    normalised in closed form by :func:`uniform_chain_values`) in O(N) each. Checked against
+    The eigenvalues and wave numbers κ come from the condensed junction equations
+    (:mod:`cellact.dynamics.uniform_chain`, the derivation), O(N); the shapes,
+    :math:`Y_j = \sin((j-1)\kappa)` with :math:`y_{pi} = -(D_{20}Y_i + D_{21}Y_{i+1})/D_{22}`,
+    normalised in closed form by :func:`uniform_chain_values`, O(N) each. Checked against
     the dense solution in the tests.
     """
     if lowest is None and model.ndof > DENSE_LIMIT:

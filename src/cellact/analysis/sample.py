@@ -28,7 +28,7 @@ from cellact.analysis.sweep import _sink, result_schema
 from cellact.design.chain import Design
 from cellact.design.paths import field_at
 from cellact.errors import DesignError
-from cellact.units import KINDS, parse_quantity
+from cellact.units import KINDS, parse_number, parse_quantity
 
 __all__ = ["Tolerance", "parse_tolerance", "parse_band", "sample", "SampleResult",
            "DISTRIBUTIONS", "PERCENTILES", "MAX_BASE_SAMPLES"]
@@ -75,20 +75,14 @@ def parse_tolerance(design: Design, spec: str) -> Tolerance:
 
     def read(raw: str, what: str) -> float:
         if spec_.role == "number":
-            try:
-                return float(raw)
-            except ValueError:
-                raise DesignError(f"--vary {key}: {what} {raw!r}: expected a number") from None
+            return parse_number(raw, f"--vary {key} {what}")
         assert spec_.kind is not None
         return parse_quantity(raw, spec_.kind, f"--vary {key} {what}")
 
     nominal = read(nominal_text, "nominal")
     if tol_text.endswith("%"):
-        try:
-            tolerance = abs(nominal) * float(tol_text[:-1]) / 100
-        except ValueError:
-            raise DesignError(f"--vary {key}: tolerance {tol_text!r}: expected a number of "
-                              "percent, e.g. 5 %") from None
+        tolerance = abs(nominal) * parse_number(tol_text[:-1], f"--vary {key} tolerance (%)") \
+            / 100
     else:
         tolerance = read(tol_text, "tolerance")
     if not (math.isfinite(tolerance) and tolerance > 0):

@@ -27,7 +27,7 @@ from cellact.analysis.design_space import OUTPUTS, STATUS, evaluate
 from cellact.design.chain import Design
 from cellact.design.paths import field_at
 from cellact.errors import DesignError
-from cellact.units import KINDS, parse_quantity
+from cellact.units import KINDS, parse_number, parse_quantity
 
 __all__ = ["Axis", "parse_axis", "sweep", "SweepChunk", "result_schema", "summarize",
            "Summary", "MAX_AXES"]
@@ -70,10 +70,8 @@ def parse_axis(design: Design, spec: str) -> Axis:
         hi = parse_quantity(m.group("stop"), field.kind, f"--vary {key} stop")
         unit, display = KINDS[field.kind].si, KINDS[field.kind].display
     elif field.role in ("count", "number"):
-        try:
-            lo, hi = float(m.group("start")), float(m.group("stop"))
-        except ValueError:
-            raise DesignError(f"--vary {key}={rng}: expected plain numbers") from None
+        lo = parse_number(m.group("start"), f"--vary {key} start")
+        hi = parse_number(m.group("stop"), f"--vary {key} stop")
         unit = display = "1"
     else:
         raise DesignError(f"--vary {key}: only numeric values can be varied")

@@ -73,7 +73,7 @@ def parse_bounds(design: Design, items: list[str],
     """
     from cellact.design.paths import field_at
     from cellact.errors import DesignError
-    from cellact.units import parse_quantity
+    from cellact.units import parse_number, parse_quantity
 
     out = {}
     for item in items:
@@ -84,7 +84,7 @@ def parse_bounds(design: Design, items: list[str],
         key = resolve(design, name) if resolve else name.strip()
         _, spec = field_at(design, key)
         if spec.kind is None:
-            out[key] = (float(lo), float(hi))
+            out[key] = (parse_number(lo, f"--bounds {name}"), parse_number(hi, f"--bounds {name}"))
         else:
             out[key] = (parse_quantity(lo, spec.kind, f"--bounds {name}"),
                         parse_quantity(hi, spec.kind, f"--bounds {name}"))

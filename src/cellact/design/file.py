@@ -114,7 +114,7 @@ def apply_overrides(table: dict[str, Any],
 def _toml_value(raw: str) -> Any:
     try:
         return tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
+    except ValueError:  # not TOML (TOMLDecodeError), or an integer too long for int()
         return raw
 
 
