@@ -190,8 +190,11 @@ def _banded(model: LinearModel, b: NDArray, c: NDArray,
         np.add.at(band, (u + x.row - x.col, x.col), x.data)
     count = 0 if modal is None else modal.count
     has_cs = bool(np.any(mats[2].data != 0))
-    rhs = b.astype(complex) if count == 0 or not has_cs else \
-        np.column_stack((b, modal.mass_shapes)).astype(complex)
+    if count == 0 or not has_cs:
+        rhs = b.astype(complex)
+    else:
+        assert modal is not None  # count > 0: there is a modal term
+        rhs = np.column_stack((b, modal.mass_shapes)).astype(complex)
     out = np.empty(len(omega), dtype=complex)
     ab = np.zeros((3 * u + 1, n), dtype=complex)  # LAPACK's gbsv storage: u rows for fill
     for i, w in enumerate(omega):
@@ -206,10 +209,12 @@ def _banded(model: LinearModel, b: NDArray, c: NDArray,
         if count == 0:
             out[i] = c @ x
         elif not has_cs:
+            assert modal is not None  # count > 0
             lam, r = modal.omega**2, modal.rates
             weight = (c @ modal.shapes) * (b @ modal.shapes)
             out[i] = c @ x + weight @ (1 / (lam - w**2 + 1j * w * r) - 1 / (lam - w**2))
         else:
+            assert modal is not None  # count > 0
             xb, xu = x[:, 0], x[:, 1:]
             cap = np.diag(1 / (1j * w * modal.rates)) + modal.mass_shapes.T @ xu
             out[i] = c @ xb - (c @ xu) @ np.linalg.solve(cap, modal.mass_shapes.T @ xb)

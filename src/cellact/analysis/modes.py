@@ -134,7 +134,7 @@ def uniform_chain_eigenvalues(model: LinearModel) -> tuple[Array, Array]:
 
 
 def uniform_chain_values(model: LinearModel, lam: Array, kap: Array,
-                         rows: Array | None = None) -> Array:
+                         rows: NDArray[np.intp] | None = None) -> Array:
     r"""Entries ``rows`` of the M-normalised closed-form modes (λ_k, κ_k), (len(rows), K).
 
     In u = (Y_i, Y_{i+1}, y_pi) = T (sin((i-1)κ), sin(iκ)), :math:`T = [[1, 0], [0, 1],

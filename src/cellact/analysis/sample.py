@@ -186,7 +186,7 @@ class SampleResult:
     tolerances: tuple[Tolerance, ...]
     percentiles: dict[str, dict[str, float]]
     probabilities: dict[str, float]
-    sobol: dict[str, dict[str, dict[str, float] | None]]
+    sobol: dict[str, dict[str, dict[str, float]] | None]
     unusable: dict[str, int]
     dataset: Any = field(repr=False, default=None)
 
@@ -279,10 +279,10 @@ def sample(design: Design, tolerances: Sequence[Tolerance], distribution: str = 
         known = np.isfinite(f)
         probabilities[f"mode{mode} outside {lo:g} Hz..{hi:g} Hz"] = float(
             np.mean((f[known] < lo) | (f[known] > hi))) if known.any() else math.nan
-    indices: dict[str, dict[str, dict[str, float] | None]] = {}
+    indices: dict[str, dict[str, dict[str, float]] | None] = {}
     for name, values in outputs.items():
         if not np.all(np.isfinite(values)) or np.ptp(values) == 0:
-            indices[name] = None  # type: ignore[assignment]
+            indices[name] = None
             continue
         s = sobol.analyze(problem, values, calc_second_order=False, print_to_console=False,
                           seed=seed)

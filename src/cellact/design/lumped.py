@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 from cellact.design.fields import Spec, check_fields, choice, quantity
 
@@ -25,7 +25,7 @@ class LumpedUnit:
     contracts along its output axis.
     """
 
-    kind: ClassVar[str] = "lumped"
+    kind: ClassVar[Literal["lumped"]] = "lumped"
     alternate: ClassVar[dict[str, object]] = {
         "keys": {"stiffness": Spec("output stiffness (instead of blocked_force)", "stiffness")},
         "replaces": ("blocked_force",),

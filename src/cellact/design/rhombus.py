@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import numpy as np
 
@@ -36,7 +36,7 @@ class RhombusLayer:
     mass of the units inside.
     """
 
-    kind: ClassVar[str] = "rhombus"
+    kind: ClassVar[Literal["rhombus"]] = "rhombus"
 
     units_in_series: int = count("units of the layer below in series along the input axis")
     theta0: float = quantity("angle", "angle of the oblique links from the input axis", "θ0",

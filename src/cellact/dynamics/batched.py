@@ -18,7 +18,7 @@ junction alone, so the zeros are the natural frequencies with the top held.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -127,4 +127,4 @@ def _symmetric_eigenvalues(mass: Array, stiffness: Array) -> Array:
     eigenvalues of L⁻¹ K L⁻ᵀ."""
     chol = np.linalg.cholesky(mass)
     a = np.linalg.solve(chol, np.linalg.solve(chol, stiffness).transpose(0, 2, 1))
-    return np.linalg.eigvalsh(0.5 * (a + a.transpose(0, 2, 1)))
+    return cast(Array, np.linalg.eigvalsh(0.5 * (a + a.transpose(0, 2, 1))))

@@ -197,7 +197,9 @@ def _take(value: Any, i: int) -> Any:
         return {k: _take(v, i) for k, v in value.items()}
     if isinstance(value, tuple):
         return tuple(_take(v, i) for v in value)
-    if isinstance(value, np.ndarray | np.generic):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
         return (value if value.ndim == 0 else value[i]).item()
     return value
 
@@ -359,6 +361,7 @@ def _warnings(design: Design, result: StaticsResult) -> tuple[str, ...]:
         if stats.kind != "rhombus":
             continue
         layer = design.layers[stats.index - 1]
+        assert layer.kind == "rhombus"
         name = f"layer{stats.index}"
         inner_length = _inner_length(design, stats.index - 1)
         if inner_length is not None and stats.inner_span > layer.body_width:
