@@ -152,16 +152,40 @@ def test_sample_percentiles_follow_the_distribution(cli):
     (["sweep", "--vary", "layer2.k_x=1 N/mm..2 N/mm:3", "--scheduler", "tcp://127.0.0.1:9"],
      "scheduler 'tcp://127.0.0.1:9': cannot connect"),
     (["sweep"] + ["--vary", "layer2.k_x=1 N/mm..2 N/mm:3"] * 2, "each key may be varied once"),
+    (["sweep", "--vary", "layer2.k_x=1 N/mm..2 N/mm:3", "--figure", "no/such/f.png"],
+     "the folder"),
+    (["sweep", "--vary", "layer2.k_x=1 N/mm..2 N/mm:3", "--modes", "1000000000"],
+     "--modes 1000000000: expected from 1 to 64"),
+    (["sweep", "--vary", "layer2.k_x=1 N/mm..2 N/mm:3", "--workers", "2", "--scheduler",
+      "tcp://127.0.0.1:1"], "give either --workers or --scheduler, not both"),
+    (["sweep", "--vary", "layer2.k_x=1 N/mm..2 N/mm:3", "--workers", "100000"],
+     "--workers 100000: expected from 1 to"),
+    (["sweep", "--vary", "layer2.k_x=1 N/mm..2 N/mm:3", "--scheduler", "notaurl"],
+     "expected a Dask scheduler address"),
+    (["sweep", "--vary", "layer2.theta0=4 deg..12 deg:10000",
+      "--vary", "layer2.k_x=1 N/mm..2 N/mm:10000", "--vary", "layer2.k_y=1 N/mm..2 N/mm:10000"],
+     "more than the 1e+10 a run takes"),
+    (["sweep", "--vary", "layer2.theta0=4 deg..12 deg:10000",
+      "--vary", "layer2.k_x=1 N/mm..2 N/mm:10000", "--vary", "layer2.k_y=1 N/mm..2 N/mm:10"],
+     "write it chunk by chunk with -o out.zarr"),
+    (["sweep", "--vary", "chain.units=1.5..5:3"], "expected whole numbers"),
+    (["sweep", "--vary", "chain.units=1..5:10"], "there are only 5 whole numbers there"),
+    (["sample", "--vary", "layer2.k_x=12 N/mm ± 5 %", "--seed", "-1"],
+     "--seed -1: expected a whole number of 0 or more"),
+    (["sample", "--vary", "layer2.k_x=12 N/mm ± 5 %", "--modes", "5", "--band",
+      "mode3=1 Hz..2 Hz"], "--band mode3: the design has only 2 modes"),
     (["sweep", "--vary", "layer2.k_x=1 N/mm..2 N/mm:3", "--vary", "layer2.k_y=1 N/mm..2 N/mm:3",
       "--vary", "layer2.theta0=1 deg..2 deg:3", "--vary", "layer2.oblique_link_mass=1 g..2 g:2",
       "--vary", "chain.units=1..2:2"], "expected one to 4"),
 ])
-def test_bad_design_space_options(cli, tmp_path, args, message):
+def test_bad_design_space_options(cli, tmp_path, monkeypatch, args, message):
+    monkeypatch.chdir(tmp_path)
     run = cli(*args)
     assert run.code == 2
     assert message in run.stderr
     assert len(run.stderr.strip().splitlines()) == 1
     assert "Traceback" not in run.stderr
+    assert list(tmp_path.iterdir()) == []  # nothing written
 
 
 def test_a_zarr_path_that_is_not_a_result_is_refused(cli, tmp_path):

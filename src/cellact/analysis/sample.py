@@ -24,20 +24,23 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cellact.analysis.design_space import STATUS, evaluate
-from cellact.analysis.sweep import _sink, result_schema
+from cellact.analysis.sweep import _sink, check_run, result_schema
 from cellact.design.chain import Design
 from cellact.design.paths import field_at
 from cellact.errors import DesignError
 from cellact.units import KINDS, parse_number, parse_quantity
 
 __all__ = ["Tolerance", "parse_tolerance", "parse_band", "sample", "SampleResult",
-           "DISTRIBUTIONS", "PERCENTILES", "MAX_BASE_SAMPLES"]
+           "DISTRIBUTIONS", "PERCENTILES", "MAX_BASE_SAMPLES", "MIN_SOBOL_SAMPLES"]
 
 DISTRIBUTIONS = ("normal", "uniform")
 #: The percentiles reported of each output.
 PERCENTILES = (5, 50, 95)
-#: Base samples at most (2^20): the Saltelli matrix is built whole, N (D + 2) rows.
-MAX_BASE_SAMPLES = 2**20
+#: Base samples at most (2^16): the Saltelli matrix is built whole, N (D + 2) rows, and
+#: the Sobol' analysis resamples it 100 times.
+MAX_BASE_SAMPLES = 2**16
+#: Base samples below which Sobol' indices are not estimated (they would be noise).
+MIN_SOBOL_SAMPLES = 64
 
 _PLUS_MINUS = re.compile(r"^(?P<nominal>.+?)\s*(?:±|\+/-|\+-)\s*(?P<tol>.+)$")
 _BAND = re.compile(r"^\s*mode\s*(?P<mode>\d+)\s*=\s*(?P<lo>.+?)\s*\.\.\s*(?P<hi>.+?)\s*$")
@@ -175,7 +178,8 @@ class SampleResult:
 
     ``percentiles``: output -> {"5", "50", "95"} (SI); ``probabilities``: event -> its
     probability; ``sobol``: output -> value -> {"S1", "ST", "S1_conf", "ST_conf"} (None
-    when invalid points leave the estimate undefined); ``dataset``: every evaluated design
+    when the output is constant, invalid points leave the estimate undefined, or there are
+    fewer than :data:`MIN_SOBOL_SAMPLES` base samples); ``dataset``: every evaluated design
     (dimension ``sample``).
     """
 
@@ -239,8 +243,8 @@ def sample(design: Design, tolerances: Sequence[Tolerance], distribution: str = 
         raise DesignError("--vary: each key may be varied once")
     if not 1 <= samples <= MAX_BASE_SAMPLES:
         raise DesignError(f"--samples {samples}: expected from 1 to {MAX_BASE_SAMPLES:,}")
-    if modes < 1:
-        raise DesignError(f"--modes {modes}: expected at least 1")
+    if seed < 0:
+        raise DesignError(f"--seed {seed}: expected a whole number of 0 or more")
     for mode, _, _ in bands:
         if mode > modes:
             raise DesignError(f"--band mode{mode}: only the lowest {modes} modes are "
@@ -249,6 +253,7 @@ def sample(design: Design, tolerances: Sequence[Tolerance], distribution: str = 
     problem = _problem(tolerances, distribution)
     key = _key(problem)
     total = base * (len(tolerances) + 2)
+    check_run(total, modes, output, workers, scheduler)
     plan = ChunkPlan((total,), chunk_size or DEFAULT_TARGET)
     attrs = {"design": design.name, "formulation": "derived", "distribution": distribution,
              "seed": seed, "base_samples": base,
@@ -275,13 +280,16 @@ def sample(design: Design, tolerances: Sequence[Tolerance], distribution: str = 
     for name, (bit, _) in STATUS.items():
         probabilities[name] = float(np.mean((status & bit) != 0))
     for mode, lo, hi in bands:
+        if f"mode{mode}" not in outputs:
+            raise DesignError(f"--band mode{mode}: the design has only "
+                              f"{sum(k.startswith('mode') for k in outputs)} modes")
         f = outputs[f"mode{mode}"]
         known = np.isfinite(f)
         probabilities[f"mode{mode} outside {lo:g} Hz..{hi:g} Hz"] = float(
             np.mean((f[known] < lo) | (f[known] > hi))) if known.any() else math.nan
     indices: dict[str, dict[str, dict[str, float]] | None] = {}
     for name, values in outputs.items():
-        if not np.all(np.isfinite(values)) or np.ptp(values) == 0:
+        if base < MIN_SOBOL_SAMPLES or not np.all(np.isfinite(values)) or np.ptp(values) == 0:
             indices[name] = None
             continue
         s = sobol.analyze(problem, values, calc_second_order=False, print_to_console=False,

@@ -13,6 +13,7 @@ or whose rhombus goes flat or flexures yield, do not abort the sweep: they are f
 from __future__ import annotations
 
 import math
+import os
 import re
 import warnings
 from collections.abc import Callable, Sequence
@@ -30,10 +31,18 @@ from cellact.errors import DesignError
 from cellact.units import KINDS, parse_number, parse_quantity
 
 __all__ = ["Axis", "parse_axis", "sweep", "SweepChunk", "result_schema", "summarize",
-           "Summary", "MAX_AXES"]
+           "Summary", "check_run", "MAX_AXES", "MAX_MODES", "MAX_POINTS", "MAX_MEMORY_RESULT"]
 
 #: Values a sweep varies at most.
 MAX_AXES = 4
+#: Natural frequencies kept per point, at most.
+MAX_MODES = 64
+#: Designs in one sweep or sample, at most (about three hours at 10⁶ designs/s).
+MAX_POINTS = 10**10
+#: Bytes of a result held in memory (no ``-o``, or ``-o .nc``), at most; beyond, ``.zarr``.
+MAX_MEMORY_RESULT = 8 * 2**30
+
+_SCHEDULER = re.compile(r"^(tcp|tls|ucx|inproc)://[^\s/:]+(:\d{1,5})?/?$")
 
 _RANGE = re.compile(r"^\s*(?P<start>[^.][^:]*?)\s*\.\.\s*(?P<stop>[^:]+?)\s*:\s*(?P<n>\d+)"
                     r"\s*(?::\s*(?P<scale>lin|log))?\s*$")
@@ -82,7 +91,12 @@ def parse_axis(design: Design, spec: str) -> Axis:
     else:
         values = np.linspace(lo, hi, n)
     if field.role == "count":
+        if lo != round(lo) or hi != round(hi):
+            raise DesignError(f"--vary {key}: {lo:g}..{hi:g}: expected whole numbers")
         values = np.unique(np.round(values))
+        if len(values) < n:
+            raise DesignError(f"--vary {key}: {n} points asked for between {lo:g} and {hi:g}; "
+                              f"there are only {len(values)} whole numbers there")
     return Axis(key, values, unit, display)
 
 
@@ -173,6 +187,7 @@ def sweep(design: Design, axes: Sequence[Axis], modes: int = 4, voltage: float |
         raise DesignError("--vary: each key may be varied once")
     if modes < 1:
         raise DesignError(f"--modes {modes}: expected at least 1")
+    check_run(math.prod(len(a.values) for a in axes), modes, output, workers, scheduler)
     dims = [a.key for a in axes]
     plan = ChunkPlan(tuple(len(a.values) for a in axes), chunk_size or DEFAULT_TARGET)
     coords = {a.key: (a.key, a.values, {"units": a.unit, "display_units": a.display})
@@ -184,6 +199,34 @@ def sweep(design: Design, axes: Sequence[Axis], modes: int = 4, voltage: float |
     task = SweepChunk(design, tuple(dims), tuple(a.values for a in axes), plan, modes, voltage)
     return map_chunks(task, plan, sink=sink, workers=workers, scheduler=scheduler,
                       progress=progress)
+
+
+def check_run(points: int, modes: int, output: str | Path | None, workers: int | None,
+              scheduler: str | None) -> None:
+    """Refuse, before any work, a run that cannot be done as asked: too many designs or
+    modes, a result too large for memory without ``.zarr``, both backends, too many
+    workers for this machine, or a scheduler address that is not one."""
+    if not 1 <= modes <= MAX_MODES:
+        raise DesignError(f"--modes {modes}: expected from 1 to {MAX_MODES}")
+    if points > MAX_POINTS:
+        raise DesignError(f"{points:,} designs: more than the {MAX_POINTS:.0e} a run takes "
+                          f"(about {points / 1e6 / 3600:,.0f} hours at 10⁶ designs/s); "
+                          "use fewer points")
+    size = points * (modes + len(OUTPUTS)) * 8
+    zarr = output is not None and Path(output).suffix.lower() == ".zarr"
+    if not zarr and size > MAX_MEMORY_RESULT:
+        raise DesignError(f"{points:,} designs make a result of {size / 2**30:,.1f} GiB, more "
+                          f"than the {MAX_MEMORY_RESULT / 2**30:.0f} GiB held in memory; write "
+                          "it chunk by chunk with -o out.zarr")
+    if workers is not None and scheduler is not None:
+        raise DesignError("give either --workers or --scheduler, not both")
+    cores = os.cpu_count() or 1
+    if workers is not None and not 1 <= workers <= 4 * cores:
+        raise DesignError(f"--workers {workers}: expected from 1 to {4 * cores} on this "
+                          f"machine of {cores} cores (a larger cluster: --scheduler)")
+    if scheduler is not None and not _SCHEDULER.match(scheduler):
+        raise DesignError(f"--scheduler {scheduler[:60]!r}: expected a Dask scheduler address "
+                          "such as tcp://10.0.0.5:8786")
 
 
 def _sink(output: str | Path | None, schema: Any, kind: str, overwrite: bool) -> Any:

@@ -48,17 +48,25 @@ def _chunk_progress(label: str):  # noqa: ANN202
     )
 
     with Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TextColumn("chunks"),
-                  TimeElapsedColumn(), TimeRemainingColumn(), console=err,
-                  transient=True) as progress:
+                  TimeElapsedColumn(), TimeRemainingColumn(), console=err, transient=True,
+                  disable=not err.is_terminal) as progress:  # no bar (nor its line) in a pipe
         task = progress.add_task(label, total=None)
         yield lambda done, total: progress.update(task, completed=done, total=total)
 
 
-def _check_outputs(output_file: Path | None, figure: Path | None, inputs: list[Path]) -> None:
+def _check_outputs(output_file: Path | None, figure: Path | None, inputs: list[Path],
+                   force: bool = False) -> None:
     """Outputs checked before any work (the result file's kind and folder are checked by
-    the library, before it computes): a figure's kind, and that no output is an input."""
+    the library, before it computes): a figure's kind, folder and that it is new (unless
+    ``force``), and that no output is an input."""
     if figure is not None:
         _check_figure(figure)
+        if not figure.absolute().parent.is_dir():
+            raise DesignError(f"--figure {figure}: the folder {figure.absolute().parent} does "
+                              "not exist")
+        if figure.exists() and not force:
+            raise DesignError(f"--figure {figure}: exists already; choose a new name (or "
+                              "--force)")
     for target in (output_file, figure):
         for source in inputs:
             if target is not None and source.exists() and target.resolve() == source.resolve():
@@ -103,7 +111,7 @@ def sweep(
     if not vary or len(vary) > MAX_AXES:
         raise DesignError(f"sweep: {len(vary or [])} --vary options; expected one to "
                           f"{MAX_AXES} --vary KEY=START..STOP:N")
-    _check_outputs(output_file, figure, [Path(file)] if file else [])
+    _check_outputs(output_file, figure, [Path(file)] if file else [], force)
     axes = [parse_axis(design, v) for v in vary]
     if figure is not None and len(axes) > 2:
         raise DesignError(f"--figure: a sweep of {len(axes)} values has no single figure; "
