@@ -35,7 +35,7 @@ __all__ = ["band_eigenvalues", "chain_eigenvalues"]
 Array = NDArray[np.float64]
 
 
-def band_eigenvalues(cell: UnitCell | tuple[Array, Array], cos_kappa: ArrayLike) -> Array:
+def band_eigenvalues(cell: UnitCell | tuple[Array, Array], kappa: ArrayLike) -> Array:
     r"""Both roots λ of :math:`D_{22}(d + \beta\cos\kappa) = 0`, lower band first.
 
     With the unit's structure (:class:`~cellact.dynamics.parameters.UnitCell`:
@@ -55,8 +55,10 @@ def band_eigenvalues(cell: UnitCell | tuple[Array, Array], cos_kappa: ArrayLike)
     ----------
     cell : UnitCell or (ndarray, ndarray)
         One unit's mass and stiffness in u = (Y_i, Y_{i+1}, y_pi), batch shape (...).
-    cos_kappa : array_like, broadcastable to (..., K)
-        cos κ of the wavenumbers.
+    kappa : array_like, broadcastable to (..., K)
+        The wavenumbers κ. :math:`1 - \cos\kappa` is computed as :math:`2\sin^2(\kappa/2)`:
+        the lowest modes of a long chain have κ ~ 1/N, where 1 - cos κ would lose every
+        digit.
 
     Returns
     -------
@@ -67,10 +69,11 @@ def band_eigenvalues(cell: UnitCell | tuple[Array, Array], cos_kappa: ArrayLike)
     j, m01, hp, mp, k, ky2 = (np.asarray(v)[..., None] for v in (
         cell.j, cell.half_mass - cell.j, cell.half_suspended, cell.suspended, cell.k,
         cell.k_suspension))
-    c = np.asarray(cos_kappa)
+    c = np.cos(kappa)
+    one_minus_c = 2 * np.sin(np.asarray(kappa) / 2) ** 2
     a = (j * mp - hp * hp) + c * (m01 * mp - hp * hp)
     b = -(k * mp + ky2 * j) + c * (k * mp - ky2 * m01)
-    c0 = (k * ky2) * (1 - c)
+    c0 = (k * ky2) * one_minus_c
     q = 0.5 * (np.sqrt(b * b - 4 * a * c0) - b)
     return np.stack((c0 / q, q / a), axis=-1)
 
@@ -113,7 +116,7 @@ def chain_eigenvalues(cell: UnitCell | tuple[Array, Array], units: ArrayLike,
     if n.ndim == 0:
         kappa = _kappas(int(n), lowest, top)                       # (C,)
         with np.errstate(invalid="ignore", divide="ignore"):
-            lam = band_eigenvalues(cell, np.cos(kappa))            # (..., C, 2)
+            lam = band_eigenvalues(cell, kappa)                    # (..., C, 2)
         kap = np.broadcast_to(np.repeat(kappa, 2), lam.shape[:-2] + (2 * kappa.size,))
         lam = lam.reshape(lam.shape[:-2] + (-1,))
     else:
@@ -127,7 +130,7 @@ def chain_eigenvalues(cell: UnitCell | tuple[Array, Array], units: ArrayLike,
         with np.errstate(invalid="ignore", divide="ignore"):
             kappa = ((2 * index - 1) * math.pi / (2 * n[..., None]) if top == "free"
                      else index * math.pi / n[..., None])
-            lam = band_eigenvalues(cell, np.cos(kappa))
+            lam = band_eigenvalues(cell, kappa)
         lam = np.where(valid[..., None], lam, np.inf).reshape(lam.shape[:-2] + (-1,))
         kap = np.repeat(np.where(valid, kappa, np.nan), 2, axis=-1)
     if top == "clamped":
