@@ -50,3 +50,8 @@ def test_errors_are_the_error_module_family():
     assert issubclass(DesignError, CellactError)
     assert issubclass(DesignFileError, CellactError)
     assert issubclass(ModelError, CellactError)
+
+
+def test_version_on_the_command_line(cli):
+    run = cli("--version")
+    assert run.code == 0 and run.stdout.strip() == f"cellact {cellact.__version__}"

@@ -187,7 +187,8 @@ def test_generated_rationals_parse_and_evaluate(case):
     at_1 = complex(c(1.0))
     assert math.isfinite(at_1.real) and at_1.imag == 0
     assert at_1.real == pytest.approx(value, rel=1e-8)
-    assert np.all(np.isfinite(c(1j * np.logspace(-2, 3, 11))))
+    # off the round frequencies: a generated (1 + s*s) has its poles at s = ±j exactly
+    assert np.all(np.isfinite(c(1j * np.logspace(-2.0123457, 3.0123457, 11))))
 
 
 # --- through the command line ------------------------------------------------------------------

@@ -31,6 +31,21 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
+
+def _version(value: bool) -> None:
+    if value:
+        from cellact import __version__
+
+        print(f"cellact {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: Annotated[bool, typer.Option(
+        "--version", callback=_version, is_eager=True,
+        help="Print the version and exit.")] = False) -> None:
+    """Design and dynamic analysis of cellular PZT muscle actuators."""
+
 FileArg = Annotated[
     str | None,
     typer.Argument(help="Design file (TOML), or a built-in design's name. "
