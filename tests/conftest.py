@@ -40,3 +40,21 @@ def cli():
         return Run(result.exit_code, result.stdout, result.stderr)
 
     return run
+
+
+@pytest.fixture
+def refused(cli):
+    """Run ``cellact ARGS`` and check it ends as a user error does: exit status 2, one line
+    on stderr holding ``message``, no traceback, within a generous 30 s (no hang)."""
+    import time
+
+    def check(args, message: str) -> Run:
+        start = time.perf_counter()
+        run = cli(*args)
+        assert run.code == 2, run.stderr
+        assert message in run.stderr
+        assert len(run.stderr.strip().splitlines()) == 1 and "Traceback" not in run.stderr
+        assert time.perf_counter() - start < 30
+        return run
+
+    return check

@@ -244,8 +244,11 @@ def test_unreachable_scheduler_fails_fast(tmp_path):
 def test_failing_chunk_leaves_nothing(tmp_path, cluster, where):
     fn = functools.partial(failing_chunk, plan=PLAN, bad=5)
     kwargs = {"scheduler": cluster} if where == "cluster" else {}
+    # on a cluster distributed sometimes hands the worker's error back as a plain Exception
+    # carrying its text (seen about one run in three): the text, not the type, is the contract
+    raised = ArithmeticError if where == "serial" else Exception
     for sink in (ZarrSink(tmp_path / "out.zarr", SCHEMA), NetCDFSink(tmp_path / "out.nc", SCHEMA)):
-        with pytest.raises(ArithmeticError, match="chunk 5 failed on purpose"):
+        with pytest.raises(raised, match="chunk 5 failed on purpose"):
             map_chunks(fn, PLAN, sink=sink, **kwargs)
     assert leftovers(tmp_path) == []
 

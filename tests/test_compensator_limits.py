@@ -204,10 +204,5 @@ def test_generated_rationals_parse_and_evaluate(case):
      (["servo", "--compensator", " "], "the expression is empty"),
      (["validate", "--set", "servo.compensator=1/(s+1)^1000000"], "is too large (at most 12)")],
 )
-def test_hostile_compensators_on_the_command_line(cli, args, message):
-    start = time.perf_counter()
-    run = cli(*args)
-    assert run.code == 2
-    assert message in run.stderr
-    assert len(run.stderr.strip().splitlines()) == 1 and "Traceback" not in run.stderr
-    assert time.perf_counter() - start < 30  # generous: it ends at once, not in a hang
+def test_hostile_compensators_on_the_command_line(refused, args, message):
+    refused(args, message)

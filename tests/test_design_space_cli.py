@@ -178,13 +178,9 @@ def test_sample_percentiles_follow_the_distribution(cli):
       "--vary", "layer2.theta0=1 deg..2 deg:3", "--vary", "layer2.oblique_link_mass=1 g..2 g:2",
       "--vary", "chain.units=1..2:2"], "expected one to 4"),
 ])
-def test_bad_design_space_options(cli, tmp_path, monkeypatch, args, message):
+def test_bad_design_space_options(refused, tmp_path, monkeypatch, args, message):
     monkeypatch.chdir(tmp_path)
-    run = cli(*args)
-    assert run.code == 2
-    assert message in run.stderr
-    assert len(run.stderr.strip().splitlines()) == 1
-    assert "Traceback" not in run.stderr
+    refused(args, message)
     assert list(tmp_path.iterdir()) == []  # nothing written
 
 

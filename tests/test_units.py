@@ -292,13 +292,8 @@ def test_a_number_with_a_known_unit(value, unit):
      (["validate", "--set", "layer2.k_x=1e400 N/mm"], "expected a finite value"),
      (["statics", "--voltage", "(150 V"], "does not start with a number")],
 )
-def test_hostile_quantities_on_the_command_line(cli, args, message):
-    start = time.perf_counter()
-    run = cli(*args)
-    assert run.code == 2
-    assert message in run.stderr
-    assert len(run.stderr.strip().splitlines()) == 1 and "Traceback" not in run.stderr
-    assert time.perf_counter() - start < 30  # generous: it ends at once, not in a hang
+def test_hostile_quantities_on_the_command_line(refused, args, message):
+    refused(args, message)
 
 
 def test_five_thousand_digits_unquoted_in_set(cli):

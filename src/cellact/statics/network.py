@@ -113,10 +113,15 @@ def port_stiffness(layer: Any) -> tuple[Any, Any, Any]:
     :math:`K_{xx} = K_h s^2/4l_1^2 + k_{ax}c^2`, :math:`K_{xy} = (k_{ax} - K_h/4l_1^2)sc`,
     :math:`K_{yy} = K_h c^2/4l_1^2 + k_{ax}s^2`. N/m, each shaped like the batch.
     """
-    s, c = np.sin(layer.theta0), np.cos(layer.theta0)
-    k_phi = hinge_rotation_stiffness(layer) / (4 * layer.oblique_link_length**2)
-    k_ax = link_axial_stiffness(layer)
+    s, c, _, k_phi, k_ax = _frame_terms(layer)
     return k_phi * s * s + k_ax * c * c, (k_ax - k_phi) * s * c, k_phi * c * c + k_ax * s * s
+
+
+def _frame_terms(layer: Any) -> tuple[Any, Any, Any, Any, Any]:
+    """(sin θ0, cos θ0, K_h, k_φ = K_h/4l_1², k_ax): what the port stiffness is made of."""
+    k_h = hinge_rotation_stiffness(layer)
+    return (np.sin(layer.theta0), np.cos(layer.theta0), k_h,
+            k_h / (4 * layer.oblique_link_length**2), link_axial_stiffness(layer))
 
 
 def linear_output(layer: Any, inner: Source) -> Source:
@@ -130,7 +135,8 @@ def linear_output(layer: Any, inner: Source) -> Source:
     return Source(free, stiffness)
 
 
-def _linear_solution(layer: Any, inner: Source) -> tuple[Any, Any, Any]:
+def _linear_solution(layer: Any, inner: Source, terms: tuple[Any, ...] | None = None
+                     ) -> tuple[Any, Any, Any]:
     r"""(Δx, Δy, output stiffness S) of the free linear network.
 
     With :math:`k_\varphi = K_h/4l_1^2`, :math:`K_{xx}` including :math:`k_{in}`, and
@@ -142,9 +148,7 @@ def _linear_solution(layer: Any, inner: Source) -> tuple[Any, Any, Any]:
               \Delta y = -(k_{ax} - k_\varphi)sc\,k_{in}\delta_{in}/P,\quad
               \Delta x = (k_\varphi c^2 + k_{ax}s^2)\,k_{in}\delta_{in}/P.
     """
-    s, c = np.sin(layer.theta0), np.cos(layer.theta0)
-    k_phi = hinge_rotation_stiffness(layer) / (4 * layer.oblique_link_length**2)
-    k_ax = link_axial_stiffness(layer)
+    s, c, _, k_phi, k_ax = terms if terms is not None else _frame_terms(layer)
     k_in = inner.stiffness
     k_yy = k_phi * c * c + k_ax * s * s
     product = k_phi * k_ax + k_in * k_yy
@@ -196,15 +200,15 @@ class _Energy:
     :math:`U_{ee} = 4(k_{ax} + k_{in}c^2)`.
     """
 
-    def __init__(self, layer: Any, inner: Source, shape: tuple[int, ...]) -> None:
+    def __init__(self, layer: Any, inner: Source, k_h: Any, k_ax: Any,
+                 shape: tuple[int, ...]) -> None:
         def flat(v: Any) -> Array:  # a value that varies, flattened; one that does not, 0-d
             a = np.asarray(v, dtype=float)
             return a if a.ndim == 0 else np.broadcast_to(a, shape).ravel()
 
         self.size = int(np.prod(shape))
         self.l1, self.th0 = flat(layer.oblique_link_length), flat(layer.theta0)
-        self.k_h, self.k_ax = flat(hinge_rotation_stiffness(layer)), flat(
-            link_axial_stiffness(layer))
+        self.k_h, self.k_ax = flat(k_h), flat(k_ax)
         self.k_in, self.delta = flat(inner.stiffness), flat(inner.free_displacement)
         self.c0 = np.cos(self.th0)
 
@@ -264,10 +268,12 @@ def free_output(layer: Any, inner: Source, xtol: float = 1e-300,
     gradient keeps its sign over the whole bracket the source overpowers the frame and
     the rhombus stops at flat or square.
     """
+    terms = _frame_terms(layer)
+    _, _, k_h, _, k_ax = terms
     shape = np.broadcast_shapes(*(np.shape(v) for v in (
         layer.theta0, layer.oblique_link_length, inner.stiffness, inner.free_displacement,
-        hinge_rotation_stiffness(layer), link_axial_stiffness(layer))))
-    energy = _Energy(layer, inner, shape)
+        k_h, k_ax)))
+    energy = _Energy(layer, inner, k_h, k_ax, shape)
     every = np.arange(energy.size)
     delta, th0 = np.broadcast_to(energy.delta, every.shape), energy.th0
     end = np.where(delta > 0, -th0, np.pi / 2 - th0)
@@ -283,7 +289,7 @@ def free_output(layer: Any, inner: Source, xtol: float = 1e-300,
     # of it the linear network keeps: φ_lin / φ_rigid,lin with φ_lin = (-s0 Δx + c0 Δy)/2l1
     # and φ_rigid,lin = -δ / (2 l1 s0)
     dx_lin, dy_lin, _ = (energy.at(np.broadcast_to(np.asarray(v, dtype=float), shape).ravel(),
-                                   index) for v in _linear_solution(layer, inner))
+                                   index) for v in _linear_solution(layer, inner, terms))
     th0_s, l1_s, delta_s = energy.at(th0, index), energy.at(energy.l1, index), delta[index]
     s0, c0 = np.sin(th0_s), np.cos(th0_s)
     share = (-s0 * dx_lin + c0 * dy_lin) * s0 / -delta_s
