@@ -7,8 +7,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["PaperValue", "PaperModes", "PaperFlapping", "PROTOTYPE_STATICS", "PROTOTYPE_MODES",
+__all__ = ["REFERENCES", "PaperValue", "PaperModes", "PaperFlapping", "PROTOTYPE_STATICS", "PROTOTYPE_MODES",
            "FLAPPING"]
+
+
+#: What a design can say it is a model of (its ``reference`` key), with what that means.
+#: Paper-versus-model comparisons are shown only for a design that names one of these.
+REFERENCES: dict[str, str] = {
+    "paper-prototype": "the second-layer prototype of Secord, Ueda and Asada (Sec. IV, Table I)",
+    "paper-flapping-wing": "the prototype driving the flapping-wing test system of Secord, Ueda "
+                           "and Asada (Sec. V)",
+}
 
 
 @dataclass(frozen=True)

@@ -47,8 +47,17 @@ class Design:
     description: str = ""
     load: Load | None = None
     servo: Servo | None = None
+    #: What the design is a model of: a key of :data:`cellact.paper.REFERENCES`, or "" for
+    #: a design of the user's own (no paper comparisons are made for it).
+    reference: str = ""
 
     def __post_init__(self) -> None:
+        from cellact.paper import REFERENCES
+
+        if self.reference and self.reference not in REFERENCES:
+            raise DesignError(f"reference = {self.reference!r}: expected one of "
+                              f"{', '.join(map(repr, REFERENCES))} (what the paper describes), "
+                              "or no reference key for a design of your own")
         if not self.layers:
             raise DesignError("layers: expected at least one layer (a [layer1] table)")
         for k, layer in enumerate(self.layers, start=1):

@@ -43,7 +43,7 @@ _LAYER_KEY = re.compile(r"^layer([1-9][0-9]*)$")
 _LAYER_KINDS: dict[str, type] = {"rhombus": RhombusLayer, "lumped": LumpedUnit}
 _TOP_PARTS: dict[str, type] = {"stack": PZTStack, "chain": Chain, "drive": Drive,
                                 "damping": Damping}
-_TOP_KEYS = ("name", "description", *_TOP_PARTS)
+_TOP_KEYS = ("name", "description", "reference", *_TOP_PARTS)
 _PART_TYPES: dict[tuple[type, str], type] = {
     (RhombusLayer, "flexure"): FlexureHinge,
     (RhombusLayer, "corner_flexure"): FlexureHinge,
@@ -138,7 +138,8 @@ def design_from_table(table: dict[str, Any]) -> Design:
                               f"(found {', '.join(layer_keys[k] for k in sorted(layer_keys))})")
     name = table.get("name", "unnamed design")
     description = table.get("description", "")
-    for key, value in (("name", name), ("description", description)):
+    reference = table.get("reference", "")
+    for key, value in (("name", name), ("description", description), ("reference", reference)):
         if not isinstance(value, str):
             raise DesignError(f"{key} = {value!r}: expected a string")
     if "stack" not in table:
@@ -164,8 +165,8 @@ def design_from_table(table: dict[str, Any]) -> Design:
     servo = None if "servo" not in table else _read(Servo, _table(table["servo"], "servo"),
                                                     "servo")
     try:
-        return Design(name=name, description=description, layers=tuple(layers), load=load,
-                      servo=servo, **parts)
+        return Design(name=name, description=description, reference=reference,
+                      layers=tuple(layers), load=load, servo=servo, **parts)
     except DesignError:
         raise
     except (TypeError, ValueError) as exc:  # pragma: no cover - guards the boundary
@@ -259,6 +260,8 @@ def design_to_table(design: Design) -> dict[str, Any]:
     table: dict[str, Any] = {"name": design.name}
     if design.description:
         table["description"] = design.description
+    if design.reference:
+        table["reference"] = design.reference
     table["stack"] = _write(design.stack)
     for k, layer in enumerate(design.layers, start=1):
         table[f"layer{k}"] = {"kind": layer.kind, **_write(layer)}
