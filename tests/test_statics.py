@@ -118,7 +118,8 @@ def test_prototype_statics(prototype):
     assert r.length == pytest.approx(13e-3)
     assert r.effective_strain == pytest.approx(fd.compliant / 13e-3, rel=1e-12)
     assert r.layers[1].input.kinematic == pytest.approx(-480e-6, rel=1e-12)
-    assert r.warnings == ()
+    # no statics warning; the two of Table I's k_x and the paper's f0 (tests/test_lumped_elements)
+    assert [w.split(" = ")[0] for w in r.warnings] == ["layer2.k_x", "drive.force_per_volt"]
 
 
 def test_blocked_force_rigid_link_limit(prototype):
@@ -166,7 +167,7 @@ def test_warning_rhombus_goes_flat():
 
 def test_warning_flexure_over_yield():
     design = designs.load("paper_prototype", ["layer2.flexure.yield_strength=100 MPa"])
-    warnings = analyze_statics(design).warnings
+    warnings = [w for w in analyze_statics(design).warnings if w.startswith("layer2: ")]
     assert len(warnings) == 1 and "over their yield strength of 100 MPa" in warnings[0]
 
 

@@ -141,15 +141,19 @@ def _save(fig, path: Path) -> None:  # noqa: ANN001
 def simulate(
     file: FileArg = None, set_: SetOpt = None,
     input: Annotated[str, typer.Option(
-        "--input", help="chirp (the experiment's 0.3-500 Hz, 0-50 V), step, sine, or a CSV "
-                        "file of time (s) and voltage (V).")] = "chirp",
-    amplitude: Annotated[str, typer.Option(help="Step or sine amplitude.")] = "10 V",
+        "--input", help="chirp, step, sine (at the largest level inside the design's linear "
+                        "range unless --amplitude/--vmax is given), experiment (the paper's "
+                        "0.3-500 Hz, 0-50 V chirp), or a CSV file of time (s) and voltage "
+                        "(V).")] = "chirp",
+    amplitude: Annotated[str | None, typer.Option(
+        help="Step or sine amplitude (default: the largest in the linear range).")] = None,
     frequency: Annotated[str, typer.Option(help="Sine frequency.")] = "40 Hz",
     offset: Annotated[str, typer.Option(help="Sine offset.")] = "0 V",
     chirp_start: Annotated[str, typer.Option(help="Chirp start frequency.")] = "0.3 Hz",
     chirp_end: Annotated[str, typer.Option(help="Chirp end frequency.")] = "500 Hz",
     vmin: Annotated[str, typer.Option(help="Chirp minimum voltage.")] = "0 V",
-    vmax: Annotated[str, typer.Option(help="Chirp maximum voltage.")] = "50 V",
+    vmax: Annotated[str | None, typer.Option(
+        help="Chirp maximum voltage (default: the largest in the linear range).")] = None,
     sweep: Annotated[str, typer.Option(help="Chirp sweep: linear or logarithmic.")] = "linear",
     duration: Annotated[str, typer.Option(help="Length of the run.")] = "1 s",
     sample_rate: Annotated[str, typer.Option(help="Output sample rate.")] = "5000 Hz",
@@ -163,7 +167,7 @@ def simulate(
     """Time simulation of the nonlinear equations (exact trigonometry) beside the linear ones."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from cellact.analysis import signals
+    from cellact.analysis.excitation import DRIVES, drive_signal
     from cellact.analysis.simulate import simulate as run
 
     design = read_design(file, set_)
@@ -178,18 +182,20 @@ def simulate(
         if target is not None and source is not None and source.exists() and \
                 target.resolve() == source.resolve():
             raise DesignError(f"{target}: is the design file; it is never overwritten")
-    if input == "chirp":
-        signal = signals.chirp(length, option_quantity(chirp_start, "frequency", "--chirp-start",
-                                                       "Hz"),
-                               option_quantity(chirp_end, "frequency", "--chirp-end", "Hz"),
-                               option_quantity(vmin, "voltage", "--vmin", "V"),
-                               option_quantity(vmax, "voltage", "--vmax", "V"), sweep)
-    elif input == "step":
-        signal = signals.step(option_quantity(amplitude, "voltage", "--amplitude", "V"))
-    elif input == "sine":
-        signal = signals.sine(option_quantity(amplitude, "voltage", "--amplitude", "V"),
-                              option_quantity(frequency, "frequency", "--frequency", "Hz"),
-                              option_quantity(offset, "voltage", "--offset", "V"))
+    drive_note = ""
+    if input in DRIVES:
+        level = None if amplitude is None else option_quantity(amplitude, "voltage",
+                                                                "--amplitude", "V")
+        drive = drive_signal(
+            design, input, length, amplitude=level,
+            frequency=option_quantity(frequency, "frequency", "--frequency", "Hz"),
+            offset=option_quantity(offset, "voltage", "--offset", "V"),
+            band_hz=(option_quantity(chirp_start, "frequency", "--chirp-start", "Hz"),
+                     option_quantity(chirp_end, "frequency", "--chirp-end", "Hz")),
+            v_min=option_quantity(vmin, "voltage", "--vmin", "V"),
+            v_max=None if vmax is None else option_quantity(vmax, "voltage", "--vmax", "V"),
+            sweep=sweep)
+        signal, drive_note = drive.signal, drive.note
     else:
         signal = _read_signal(Path(input))
     names = [s.strip() for s in outputs.split(",") if s.strip()]
@@ -220,6 +226,8 @@ def simulate(
     if sim.linear:
         cols += ("max (linear)", "min (linear)")
     print_table(Table(f"{sim.signal}, {len(sim.time)} samples", cols, tuple(rows)))
+    if drive_note:
+        err.print(drive_note, markup=False, highlight=False)
     warn(sim.warnings)
     if output_file is not None:
         out.print(f"written {output_file}")

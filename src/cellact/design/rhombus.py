@@ -33,7 +33,9 @@ class RhombusLayer:
 
     ``k_x``, ``k_y`` and ``suspended_mass`` are the lumped elements of Fig. 4(b):
     the units inside seen by the dynamic model. ``suspended_mass`` defaults to the
-    mass of the units inside.
+    mass of the units inside; ``k_x`` and ``k_y`` to what the stiffness network of the
+    layers inside gives (:mod:`cellact.statics.lumped`). Only the outermost layer's are
+    used: the dynamic model is a chain of outermost units.
     """
 
     kind: ClassVar[Literal["rhombus"]] = "rhombus"
@@ -53,10 +55,11 @@ class RhombusLayer:
                                            "I_1", check="nonnegative")
     flexure: FlexureHinge = part("apex flexures (and corner flexures unless corner_flexure "
                                  "is given)")
-    k_x: float = quantity("stiffness", "lumped horizontal stiffness of the units inside "
-                          "(Fig. 4b)", "k_x")
-    k_y: float = quantity("stiffness", "lumped vertical stiffness of the units inside "
-                          "(Fig. 4b)", "k_y")
+    k_x: float | None = quantity("stiffness", "lumped horizontal stiffness of the units inside "
+                                 "at each corner (Fig. 4b; default: from the layers inside)",
+                                 "k_x", default=None)
+    k_y: float | None = quantity("stiffness", "lumped vertical stiffness of the units inside "
+                                 "at each corner (Fig. 4b; default: k_x)", "k_y", default=None)
     units_in_parallel: int = count("parallel strings of units inside", default=1)
     corner_flexure: FlexureHinge | None = part("corner flexures, when they differ from the "
                                                "apex flexures", default=None)

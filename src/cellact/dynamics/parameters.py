@@ -15,7 +15,7 @@ import numpy as np
 from cellact.design.batch import DesignBatch
 from cellact.design.chain import Design
 from cellact.errors import ModelError
-from cellact.statics.performance import StaticsResult, statics
+from cellact.statics.lumped import lumped_elements
 
 __all__ = ["UnitParameters", "unit_parameters", "derived_force_per_volt", "inertia_terms",
            "rotation_stiffness", "source_stiffness", "UnitCell", "unit_cell", "cell_matrices"]
@@ -56,19 +56,15 @@ class UnitParameters:
         return 4 * self.m1 + 2 * self.m2 + 2 * self.m4 + self.m_p
 
 
-def derived_force_per_volt(design: Design | DesignBatch,
-                           result: StaticsResult | None = None) -> Any:
+def derived_force_per_volt(design: Design | DesignBatch) -> Any:
     r"""f0 per volt that gives the units inside their free displacement, N/V.
 
     :math:`f_0/V = k_x \delta_{in} / (2 V_{max})`, with :math:`\delta_{in}` the free
     displacement of the units inside along the input axis at :math:`V_{max}` (the
-    linear stiffness network of :mod:`cellact.statics`); see :class:`cellact.design.Drive`.
-    ``result`` is the design's statics at V_max, when the caller has them already.
+    linear stiffness network of :mod:`cellact.statics`; see :mod:`cellact.statics.lumped`
+    and :class:`cellact.design.Drive`).
     """
-    d = _view(design)
-    top = (result or statics(d)).layers[-1]
-    assert top.input is not None
-    return d.outermost.k_x * np.abs(top.input.compliant_linear) / (2 * d.stack.max_voltage)
+    return lumped_elements(_view(design)).derived_force_per_volt
 
 
 def _view(design: Design | DesignBatch) -> DesignBatch:
@@ -78,8 +74,10 @@ def _view(design: Design | DesignBatch) -> DesignBatch:
 def unit_parameters(design: Design | DesignBatch, drive: bool = True) -> UnitParameters:
     """The parameters of the chain's units, from the design's outermost layer.
 
+    ``k_x``, ``k_y`` and ``force_per_volt`` are the design's where it gives them, else
+    derived from the layers inside (:func:`cellact.statics.lumped.lumped_elements`).
     With ``drive=False`` the source is left out (``force_per_volt`` NaN): what the
-    natural frequencies at rest need, without the statics that derive the source.
+    natural frequencies at rest need.
 
     Raises
     ------
@@ -92,21 +90,17 @@ def unit_parameters(design: Design | DesignBatch, drive: bool = True) -> UnitPar
         raise ModelError("the dynamic model needs a rhombus as the outermost layer; "
                          f"layer{d.depth} is a lumped unit")
     m_p = d.suspended_masses[-1]
+    elements = lumped_elements(d)
     f_per_v: Any = np.nan
     drive_sign: Any = 1
     if drive:
-        result = statics(d)
-        f_per_v = d.drive.force_per_volt
-        if f_per_v is None:
-            f_per_v = derived_force_per_volt(d, result)
-        inner = result.layers[-2:-1]
-        if inner:
-            drive_sign = np.where(inner[0].output.compliant_linear >= 0, 1, -1)
+        f_per_v = elements.force_per_volt
+        drive_sign = np.where(elements.inner_free_displacement >= 0, 1, -1)
     viscous = d.damping.model == "viscous"
     params = UnitParameters(
         theta0=outer.theta0, l1=outer.oblique_link_length, m1=outer.oblique_link_mass,
         m2=outer.side_link_mass, m4=outer.output_link_mass, I1=outer.oblique_link_inertia,
-        m_p=m_p, k_a=outer.k_a, k_c=outer.k_c, k_x=outer.k_x, k_y=outer.k_y,
+        m_p=m_p, k_a=outer.k_a, k_c=outer.k_c, k_x=elements.k_x, k_y=elements.k_y,
         force_per_volt=f_per_v, drive_sign=drive_sign,
         hinge_damping=d.damping.hinge if viscous else 0.0,
         suspension_damping=d.damping.suspension if viscous else 0.0,

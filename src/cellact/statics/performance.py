@@ -50,6 +50,7 @@ __all__ = [
     "LayerStatics",
     "StaticsResult",
     "statics",
+    "inner_source",
     "analyze_statics",
     "stroke_curve",
     "MUSCLE",
@@ -269,6 +270,20 @@ def _inner_length(design: Any, index: int) -> Any:
     return layer.body_length if layer.kind == "rhombus" else layer.length
 
 
+def inner_source(design: Design | DesignBatch) -> Source:
+    """The Thevenin source of the units inside the outermost layer, across its input, at the
+    stack's maximum voltage: the linear network of every layer inside, combined ``n_s`` in
+    series and ``n_p`` in parallel (:mod:`cellact.statics.network`)."""
+    d = design if isinstance(design, DesignBatch) else DesignBatch(design)
+    source, first = _innermost(d, 1.0)
+    start = 1 if first is not None else 0
+    for layer in d.layers[start:-1]:
+        source = linear_output(layer, combine(source, layer.units_in_series,
+                                              layer.units_in_parallel))
+    outer = d.outermost
+    return combine(source, outer.units_in_series, outer.units_in_parallel)
+
+
 def statics(design: Design | DesignBatch, voltage: ArrayLike | None = None) -> StaticsResult:
     """Statics of every design of a batch at ``voltage`` (default: the stack's maximum).
 
@@ -350,8 +365,11 @@ def analyze_statics(design: Design, voltage: float | None = None) -> StaticsResu
     StaticsResult
         Floats, and the warnings in words.
     """
+    from cellact.statics.lumped import disagreements
+
     result = statics(DesignBatch(design), voltage).point(0)
-    return dataclasses.replace(result, warnings=_warnings(design, result))
+    return dataclasses.replace(result, warnings=_warnings(design, result)
+                               + tuple(disagreements(design)))
 
 
 def _warnings(design: Design, result: StaticsResult) -> tuple[str, ...]:

@@ -6,7 +6,8 @@ import html
 
 import numpy as np
 
-from cellact.analysis.signals import EXPERIMENT_CHIRP, chirp
+from cellact.analysis.excitation import drive_signal
+from cellact.analysis.signals import EXPERIMENT_CHIRP
 from cellact.analysis.simulate import simulate
 from cellact.plots.dynamics import time_response_figure
 from cellact.report.builder import Context, Plot, Section
@@ -18,7 +19,8 @@ MAX_UNITS = 200
 
 
 def build(context: Context) -> Section:
-    """1 s of the experiment's chirp (0.3-500 Hz, 0-50 V) through both models."""
+    """1 s of the experiment's chirp (0.3-500 Hz) at the largest level inside the design's
+    linear range, through both models."""
     section = Section("chirp_response", TITLE)
     design = context.design
     if not context.linear_models:
@@ -28,14 +30,17 @@ def build(context: Context) -> Section:
         section.blocks.append(f"<p>Not simulated here for a chain of {design.chain.units} "
                               f"units (over {MAX_UNITS}); use cellact simulate.</p>")
         return section
-    signal = chirp(DURATION, EXPERIMENT_CHIRP["f_start"], EXPERIMENT_CHIRP["f_end"],
-                   EXPERIMENT_CHIRP["v_min"], EXPERIMENT_CHIRP["v_max"])
-    sim = simulate(design, signal, DURATION, SAMPLE_RATE)
+    drive = drive_signal(design, "chirp", DURATION)
+    sim = simulate(design, drive.signal, DURATION, SAMPLE_RATE)
+    level = f"{EXPERIMENT_CHIRP['v_min']:g}-{drive.level:.3g} V"
+    times = EXPERIMENT_CHIRP["v_max"] / (drive.level - EXPERIMENT_CHIRP["v_min"])
     section.blocks.append(
-        f"<p>{html.escape(sim.signal)}, the drive of Sec. IV-B, with "
-        f"{design.damping.model} damping. The nonlinear model keeps the exact trigonometry; "
-        "the linear one is the rest linearisation. Where they part, the stroke is large "
-        "enough for the rhombus angle to change its gain.</p>")
+        f"<p>The chirp of Sec. IV-B (0.3-500 Hz over {DURATION:g} s) at {html.escape(level)}: "
+        f"the largest level in {html.escape(drive.range_note)}. The paper's experiment "
+        f"drives 0-{EXPERIMENT_CHIRP['v_max']:g} V, {times:.3g} times as much; run it with "
+        "<code>cellact simulate --input experiment</code>. The nonlinear model keeps the "
+        "exact trigonometry; the linear one is the rest linearisation, and inside the linear "
+        "range the two agree.</p>")
     for message in sim.warnings:
         section.blocks.append(f"<p class='warn'>warning: {html.escape(message)}</p>")
     section.blocks.append(Plot(
