@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from cellact import designs
@@ -87,7 +89,7 @@ CASES = [
     ("compensator not text", None, ["--set", "servo.compensator=3"],
      "servo.compensator = 3: expected a string"),
     ("load without kind", None, ["--set", "load.mass=1 g"],
-     "load.kind = None: expected one of 'flapping_wing', 'mass', 'spring', 'chain'"),
+     "load.kind: missing; expected one of 'flapping_wing', 'mass', 'spring', 'chain'"),
     ("load list without units", None,
      ["--set", "load.kind=chain", "--set", "load.masses=[1, 2]", "--set",
       'load.stiffnesses=["1 N/m", "2 N/m"]'],
@@ -190,3 +192,88 @@ def test_usage_errors_are_one_line(args, message):
     assert run.returncode == 2 and run.stdout == ""
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(message), run.stderr
+
+
+# Schema checks (issue 11 item 2), in-process: every value's type is checked against the
+# field its key names before anything reads it; nesting, sizes and counts are bounded.
+SCHEMA = [
+    ("kind array", ["layer2.kind=['a']"],
+     "layer2.kind = ['a']: expected a string, 'rhombus' or 'lumped'"),
+    ("kind table", ["layer2.kind={a=1}"], "layer2.kind = {'a': 1}: expected a string"),
+    ("load kind array", ["load.kind=[1]"], "load.kind = [1]: expected a string, one of"),
+    ("table where a string belongs", ["name={a=1}"], "name = {'a': 1}: expected a string"),
+    ("string where a table belongs", ["stack='pzt'"], "stack = 'pzt': expected a table [stack]"),
+    ("boolean count", ["chain.units=true"], "chain.units = True: expected a positive whole"),
+    ("boolean number", ["damping.ratio=true"],
+     "damping.ratio = True: expected a number without a unit"),
+    ("count too large", ["chain.units=100000000000"],
+     "chain.units = 100000000000: expected a positive whole number of at most 1000000"),
+    ("count of 400 digits", ["chain.units=" + "9" * 400],
+     "chain.units = <an integer of about 401 digits>: expected a positive whole number"),
+    ("nan number", ["damping.ratio=nan"],
+     "damping.ratio = nan: expected a finite number without a unit"),
+    ("number of 400 digits", ["damping.ratio=" + "9" * 400],
+     "expected a finite number without a unit"),
+    ("empty name", ["name=''"], "name = '': expected a name that is not empty"),
+    ("huge description", ["description='" + "x" * 15_000 + "'"],
+     "description = 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx'… (15000 characters): expected a "
+     "string of at most 10000 characters"),
+    ("deep array", ["layer2.theta0=" + "[" * 500 + "]" * 500],
+     "--set layer2.theta0: line 1: arrays or inline tables nested deeper than 8 levels"),
+    ("long key", [".".join(["a"] * 5000) + "=1"], "a key of 5000 parts"),
+    ("long value", ["description=" + "z" * 30_000], "longer than 20000 characters"),
+    ("datetime", ["layer2.theta0=1979-05-27"],
+     "layer2.theta0 = datetime.date(1979, 5, 27): expected an angle ([angle]) as a string"),
+]
+
+
+@pytest.mark.parametrize(("sets", "message"), [c[1:] for c in SCHEMA],
+                         ids=[c[0] for c in SCHEMA])
+def test_schema_checks_before_use(sets, message):
+    from cellact.design.file import loads_design
+    from cellact.errors import DesignError
+
+    with pytest.raises(DesignError) as info:
+        loads_design(PROTOTYPE, overrides=sets)
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [("x = " + "[" * 500 + "]" * 500, "<string>: line 1: arrays or inline tables nested deeper "
+      "than 8 levels; a design file needs at most 2"),
+     ("x = " + "{a = " * 300 + "1" + "}" * 300, "nested deeper than 8 levels"),
+     ('s = "[[[[[[[[[[[[[["\n' + "x = '{{{{{{{{{{{{'\n" + "# [[[[[[[[[[[[[[[[\n" +
+      's2 = """\n[[[[[[[[[[[[[[[[\n"""\n', "s: unknown key"),  # read by tomllib, not refused
+     (".".join(["a"] * 10_000) + " = 1", "a dotted key of more than 8 parts"),
+     ("x = " + "9" * 5000, "not valid TOML: an integer of more than 4300 digits"),
+     ("[" + "a." * 20 + "b]", "a dotted key of more than 8 parts")],
+    ids=["deep array", "deep inline tables", "brackets in strings and comments",
+         "long dotted key", "huge integer", "deep header"],
+)
+def test_toml_nesting_is_bounded_before_tomllib(text, message):
+    from cellact.design.file import loads_design
+    from cellact.errors import CellactError
+
+    with pytest.raises(CellactError, match=re.escape(message)):
+        loads_design(text)
+
+
+def test_design_file_size_and_kind_are_checked_before_reading(tmp_path):
+    import os
+
+    from cellact.design.file import MAX_FILE_BYTES, load_design
+    from cellact.errors import DesignFileError
+
+    big = tmp_path / "big.toml"
+    big.write_text(PROTOTYPE + "#" * MAX_FILE_BYTES)
+    with pytest.raises(DesignFileError, match=r"big.toml: \d+ bytes; a design file is at most "
+                                              "1000000 bytes"):
+        load_design(big)
+    os.mkfifo(tmp_path / "pipe.toml")
+    with pytest.raises(DesignFileError, match="pipe.toml: not a regular file"):
+        load_design(tmp_path / "pipe.toml")
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes(PROTOTYPE.encode() + b"\n# \xb5m\n")
+    with pytest.raises(DesignFileError, match="not a text file .expected UTF-8 TOML; byte"):
+        load_design(latin)

@@ -40,7 +40,7 @@ def test_modes_table(cli):
 
 
 def test_bode_csv(cli):
-    run = cli("bode", "--csv", "--points", "50", "--fmin", "1", "--fmax", "300 Hz")
+    run = cli("bode", "--csv", "--points", "50", "--fmin", "1 Hz", "--fmax", "300 Hz")
     rows = list(csv.reader(io.StringIO(run.stdout)))
     assert rows[0][0] == "frequency_hz" and len(rows) == 51
     assert float(rows[1][0]) == pytest.approx(1.0) and float(rows[-1][0]) == pytest.approx(300)
@@ -60,9 +60,9 @@ def test_simulate_writes_csv_and_netcdf(cli, tmp_path):
               "-o", str(csv_path), "--outputs", "output,phi_1")
     assert run.code == 0, run.stderr
     header = csv_path.read_text().splitlines()[0].split(",")
-    assert header == ["time_s", "voltage_v", "output_nonlinear_m", "phi_1_nonlinear_rad",
-                      "output_linear_m", "phi_1_linear_rad"]
-    run = cli("simulate", "--duration", "0.05", "-o", str(nc_path), "--no-linear")
+    assert header == ["time [s]", "voltage [V]", "output_nonlinear [m]", "phi_1_nonlinear [rad]",
+                      "output_linear [m]", "phi_1_linear [rad]"]
+    run = cli("simulate", "--duration", "0.05 s", "-o", str(nc_path), "--no-linear")
     assert run.code == 0, run.stderr
     ds = xr.open_dataset(nc_path, engine="scipy")
     assert ds["voltage"].attrs["units"] == "V" and "output_nonlinear" in ds
@@ -83,7 +83,11 @@ def test_simulate_from_sampled_file(cli, tmp_path):
         (["modes", "muscle_chain", "--formulation", "paper"], "single-unit closed form only"),
         (["modes", "--lowest", "0"], "--lowest 0: expected a positive whole number"),
         (["modes", "--bias", "50 N"], "--bias = 50 N: expected a voltage"),
-        (["bode", "--fmin", "100", "--fmax", "10"], "expected 0 < fmin < fmax"),
+        (["bode", "--fmin", "100 Hz", "--fmax", "10 Hz"], "expected 0 < fmin < fmax"),
+        (["bode", "--fmin", "100"], "--fmin = 100: the unit is missing"),
+        (["modes", "--bias", "200 V"],
+         "--bias = 200 V: expected a voltage from 0 V to the stack's maximum of 150 V"),
+        (["bode", "--points", "100000000"], "the limit is 2 GiB; raise it with --max-memory"),
         (["bode", "--output", "phi_2"], "unit 2 does not exist"),
         (["bode", "--input", "current"], "input 'current': expected one of voltage, force"),
         (["bode", "--figure", "b.txt"], "--figure b.txt: expected a .png, .svg or .pdf"),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -79,7 +80,8 @@ def test_tdms_with_channels_at_different_rates(tmp_path, synthetic):
 def test_lvm(tmp_path, synthetic):
     t, v, y = synthetic
     header = ("LabVIEW Measurement\nWriter_Version\t2\nSeparator\tTab\nDecimal_Separator\t.\n"
-              "***End_of_Header***\n\nChannels\t2\nSamples\t{n}\t{n}\n***End_of_Header***\n")
+              "***End_of_Header***\n\nChannels\t2\nSamples\t{n}\t{n}\n"
+              "Y_Unit_Label\tVolts\tm\nX_Dimension\tTime\tTime\n***End_of_Header***\n")
     body = "X_Value\tVoltage\tDisplacement\tComment\n"
     body += "\n".join(f"{a:.6f}\t{b:.6f}\t{c:.9f}" for a, b, c in zip(t, v, y, strict=True))
     path = tmp_path / "d.lvm"
@@ -98,18 +100,20 @@ def test_uff_time_records_and_frf(tmp_path, synthetic):
               "orddenom_spec_data_type": 0, "z_axis_spec_data_type": 0}
     path = tmp_path / "d.uff"
     uff = pyuff.UFF(str(path))
-    for name, data in (("voltage", v), ("displacement", y)):
+    for name, data, unit in (("voltage", v, "V"), ("displacement", y * 1e3, "mm")):
         uff.write_sets(pyuff.prepare_58(func_type=1, id1=name, data=data, x=t,
                                         abscissa_spacing=1, abscissa_inc=1 / FS,
-                                        abscissa_min=0.0, **common), mode="add")
+                                        abscissa_min=0.0, ordinate_axis_units_lab=unit,
+                                        **common), mode="add")
     rec = read_record(path)
     assert isinstance(rec, TimeRecord) and rec.output == pytest.approx(y, abs=1e-9)
     f = log_grid(1, 400, 200)
     h = frequency_response(linearize(designs.paper_prototype()), f, markers=False).response[0]
     frf_path = tmp_path / "frf.uff"
     pyuff.UFF(str(frf_path)).write_sets(pyuff.prepare_58(
-        func_type=4, id1="H", data=h, x=f, abscissa_spacing=0, abscissa_inc=0.0,
-        abscissa_min=1.0, **common), mode="add")
+        func_type=4, id1="H", data=h * 1e6, x=f, abscissa_spacing=0, abscissa_inc=0.0,
+        abscissa_min=1.0, ordinate_axis_units_lab="um", orddenom_axis_units_lab="V", **common),
+        mode="add")
     frf = read_record(frf_path)
     assert isinstance(frf, FRFRecord) and frf.response == pytest.approx(h, rel=1e-6)
 
@@ -196,7 +200,7 @@ HEAD = "time [s],voltage [V],displacement [m]\n"
          "input 'voltage [V]' has 1 NaN or infinite sample(s), the first at sample 0"),
         (HEAD + GOOD.replace("0.010,", "0.008,", 1), None, "time is not increasing"),
         (HEAD + GOOD.replace("0.010,", "0.0095,", 1), None, "uneven time steps"),
-        (HEAD + "0,1\n0.001,2\n", None, "rows have different numbers of values"),
+        (HEAD + "0,1\n0.001,2\n", None, "line 2 has 2 values; the header has 3 columns"),
         (HEAD + GOOD, Columns(output="position"), "no column 'position' for the output; the "
          "columns are 'time [s]', 'voltage [V]', 'displacement [m]'"),
         ("a,b,c\n" + GOOD, None, "cannot tell which column is the time"),
@@ -204,15 +208,148 @@ HEAD = "time [s],voltage [V],displacement [m]\n"
         (HEAD + "".join(f"{i / 1000:.3f},{math.sin(i / 10):.6f},"
                         f"{min(math.sin(i / 50), 0.8) * 1e-3:.9f}\n" for i in range(4000)),
          None, "output 'displacement [m]' is clipped"),
-        (HEAD + GOOD, Columns(output_unit="N"), "expected a length"),
+        (HEAD + GOOD, Columns(output_unit="N"), "the output unit = 'N': expected a unit of a "
+         "length ([length])"),
+        ("time [s],voltage [V],displacement\n" + GOOD, None, "the output column "
+         "'displacement' has no unit; write it in the file (e.g. 'displacement [um]') or give "
+         "--output-unit"),
+        ("time,voltage [V],displacement [m]\n" + GOOD, None, "the time column 'time' has no "
+         "unit; write it in the file (e.g. 'time [s]') or give --time-unit"),
+        ("time [],voltage [V],displacement [m]\n" + GOOD, None, "the time column 'time []' has "
+         "no unit"),
+        (HEAD + GOOD, Columns(input="time"), "the column 'time [s]' is chosen for both the time "
+         "and the input"),
+        (HEAD, None, "expected a header row and data rows"),
+        (HEAD + "0.0,1.0,2.0\n", None, "1 samples; expected at least 16"),
+        (HEAD + "1," + "9" * 140_000 + ",3\n", None, "a field longer than 131072 characters"),
+        (HEAD + "\n".join(f"{i / 1000:.3f},nan,nan" for i in range(40)), None,
+         "input 'voltage [V]' has 40 NaN or infinite sample(s)"),
     ],
     ids=["nan time", "inf input", "time decreasing", "uneven time", "ragged rows",
-         "missing column", "unknown columns", "not a number", "clipped", "bad unit"],
+         "missing column", "unknown columns", "not a number", "clipped", "bad unit",
+         "no output unit", "no time unit", "empty unit", "one column twice", "header only",
+         "one sample", "huge field", "nan rows"],
 )
 def test_bad_data(tmp_path, text, columns, message):
     with pytest.raises(DataError, match=message.replace("[", r"\[").replace("]", r"\]")
                        .replace("(", r"\(").replace(")", r"\)")):
         read_record(_write(tmp_path, text), columns)
+
+
+def test_a_unit_given_for_a_header_without_one(tmp_path):
+    text = "time [ms],voltage [V],displacement\n" + "".join(
+        f"{i},{math.sin(i / 10):.6f},{math.cos(i / 7):.6f}\n" for i in range(400))
+    rec = read_record(_write(tmp_path, text), Columns(output_unit="um"))
+    assert rec.sample_rate == pytest.approx(1000.0)
+    assert rec.output[0] == pytest.approx(1e-6)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [("LabVIEW Measurement\n***End_of_Header***\n***End_of_Header***\n",
+      "a LabVIEW header and no column names or data after it"),
+     ("LabVIEW Measurement\n***End_of_Header***\n***End_of_Header***\nX_Value\tVoltage\n",
+      "no data rows after the header"),
+     ("LabVIEW Measurement\n***End_of_Header***\nY_Unit_Label\tV\tm\n***End_of_Header***\n"
+      "X_Value\tVoltage\tDisplacement\n" + "".join(f"{i / 1000}\t{i}\t{i}\n" for i in range(40)),
+      "the time column 'X_Value' has no unit"),
+     ("LabVIEW Measurement\n***End_of_Header***\nX_Dimension\tTime\tTime\n"
+      "***End_of_Header***\nX_Value\tVoltage\tDisplacement\n"
+      + "".join(f"{i / 1000}\t{i}\t{i}\n" for i in range(40)),
+      "the input column 'Voltage' has no unit")],
+    ids=["header only", "names only", "no time dimension", "no unit labels"],
+)
+def test_bad_lvm(tmp_path, text, message):
+    with pytest.raises(DataError, match=message):
+        read_record(_write(tmp_path, text, "d.lvm"))
+
+
+def _tdms(path, increment=1 / FS, unit="V", n=400):
+    from nptdms import ChannelObject, TdmsWriter
+
+    x = np.sin(np.arange(n) / 10)
+    with TdmsWriter(path) as w:
+        w.write_segment([
+            ChannelObject("rig", "Voltage", x, properties={"wf_increment": increment,
+                                                           "unit_string": unit}),
+            ChannelObject("rig", "Displacement", x, properties={"wf_increment": increment,
+                                                                "unit_string": "um"})])
+    return path
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [({"increment": 0.0}, "channel 'Voltage' (wf_increment) = 0.0: expected a sample interval "
+                          "greater than zero"),
+     ({"increment": -1.0}, "expected a sample interval greater than zero"),
+     ({"unit": ""}, "the input channel 'Voltage' has no unit; write it in the file"),
+     ({"n": 1}, "the input has 1 samples; expected at least 16")],
+    ids=["zero increment", "negative increment", "no unit", "one sample"],
+)
+def test_bad_tdms(tmp_path, kwargs, message):
+    with pytest.raises(DataError, match=re.escape(message)):
+        read_record(_tdms(tmp_path / "d.tdms", **kwargs))
+
+
+def _uff(path, records):
+    import pyuff
+
+    common = {"rsp_node": 1, "rsp_dir": 1, "ref_node": 1, "ref_dir": 1,
+              "abscissa_spec_data_type": 17, "ordinate_spec_data_type": 0,
+              "orddenom_spec_data_type": 0, "z_axis_spec_data_type": 0}
+    uff = pyuff.UFF(str(path))
+    for name, data, x, unit in records:
+        extra = {} if unit is None else {"ordinate_axis_units_lab": unit}
+        uff.write_sets(pyuff.prepare_58(func_type=1, id1=name, data=data, x=x,
+                                        abscissa_spacing=1, abscissa_inc=float(x[1] - x[0]),
+                                        abscissa_min=0.0, **common, **extra), mode="add")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("records", "message"),
+    [([("voltage", np.ones(40), np.zeros(40), "V"),
+       ("displacement", np.ones(40), np.zeros(40), "m")],
+      "abscissa_inc = 0.0: expected a sample interval greater than zero"),
+     ([("voltage", np.sin(np.arange(40)), np.arange(40) / FS, None),
+       ("displacement", np.ones(40), np.arange(40) / FS, "m")],
+      "the input record 'voltage' has no unit; write it in the file"),
+     ([("voltage", np.sin(np.arange(40)), np.arange(40) / FS, "V"),
+       ("displacement", np.sin(np.arange(4000)), np.arange(4000) / FS, "m")],
+      "channels of different lengths after resampling")],
+    ids=["zero increment", "no unit", "lengths"],
+)
+def test_bad_uff(tmp_path, records, message):
+    with pytest.raises(DataError, match=re.escape(message)):
+        read_record(_uff(tmp_path / "d.uff", records))
+
+
+@pytest.mark.parametrize(
+    ("which", "message"),
+    [("output", "the output is constant (0.001 in every sample); a frequency response needs "
+                "it to vary"),
+     ("input", "the input is constant")],
+)
+def test_constant_signal_is_refused_before_fitting(which, message):
+    t = np.arange(4000) / 1000.0
+    x = np.sin(2 * np.pi * 5 * t)
+    rec = TimeRecord(t, x if which == "output" else np.ones_like(t),
+                     np.full_like(t, 1e-3) if which == "output" else x, "d.csv")
+    with pytest.raises(DataError, match=re.escape(message)):
+        estimate_frf(rec, fmin=1.0)
+
+
+@pytest.mark.parametrize(("segment", "message"), [
+    (0.0, "segment 0 s: expected a length greater than zero"),
+    (-5.0, "segment -5 s: expected a length greater than zero"),
+    (math.inf, "segment inf s: expected a length greater than zero"),
+    (100.0, "segment 100 s: longer than the record (3.999 s)"),
+    (0.001, "segment 0.001 s: 1 samples at 1000 Hz; expected at least 16")])
+def test_bad_segment(segment, message):
+    t = np.arange(4000) / 1000.0
+    rec = TimeRecord(t, np.sin(2 * np.pi * 5 * t), np.cos(2 * np.pi * 7 * t), "d.csv")
+    with pytest.raises(DataError, match=re.escape(message)):
+        estimate_frf(rec, fmin=1.0, segment_s=segment)
 
 
 def test_record_too_short_for_the_band(tmp_path):
@@ -282,7 +419,8 @@ def test_cli_fit_in_every_format(cli, tmp_path, synthetic, fmt):
                 for name, x, unit in (("voltage", v, "V"), ("displacement", y * 1e6, "um"))])
     elif fmt == "lvm":
         data = tmp_path / "d.lvm"
-        data.write_text("LabVIEW Measurement\n***End_of_Header***\n***End_of_Header***\n"
+        data.write_text("LabVIEW Measurement\n***End_of_Header***\nX_Dimension\tTime\tTime\n"
+                        "Y_Unit_Label\tV\tm\n***End_of_Header***\n"
                         "X_Value\tvoltage\tdisplacement\n"
                         + "\n".join(f"{a:.6f}\t{b:.6f}\t{c:.9f}"
                                     for a, b, c in zip(t, v, y, strict=True)) + "\n")
@@ -294,10 +432,11 @@ def test_cli_fit_in_every_format(cli, tmp_path, synthetic, fmt):
                   "abscissa_spec_data_type": 17, "ordinate_spec_data_type": 0,
                   "orddenom_spec_data_type": 0, "z_axis_spec_data_type": 0}
         uff = pyuff.UFF(str(data))
-        for name, x in (("voltage", v), ("displacement", y)):
+        for name, x, unit in (("voltage", v, "V"), ("displacement", y, "m")):
             uff.write_sets(pyuff.prepare_58(func_type=1, id1=name, data=x, x=t,
                                             abscissa_spacing=1, abscissa_inc=1 / FS,
-                                            abscissa_min=0.0, **common), mode="add")
+                                            abscissa_min=0.0, ordinate_axis_units_lab=unit,
+                                            **common), mode="add")
     out = tmp_path / "fitted.toml"
     run = cli("fit", "paper_prototype", str(data), "--set", "damping.ratio=0.03", "--segment",
               "2 s", "-o", str(out), "--json")

@@ -161,8 +161,8 @@ def test_cli_servo_json(cli):
     [(["servo", "--compensator", "s^2"], "improper"),
      (["servo", "--compensator", "1/s", "--design"], "either --compensator or --design"),
      (["servo", "flapping_wing", "--design", "--gm", "lots"], "expected a gain margin in dB"),
-     (["servo", "--output", "load_1"], "no such load coordinate"),
-     (["resonate"], "needs a flapping_wing load")],
+     (["servo", "paper_prototype", "--output", "load_1"], "no such load coordinate"),
+     (["resonate", "paper_prototype"], "needs a flapping_wing load")],
 )
 def test_bad_control_input(cli, args, message):
     run = cli(*args)

@@ -2,6 +2,7 @@
 
 import inspect
 import math
+import re
 import subprocess
 import sys
 import time
@@ -300,3 +301,29 @@ def test_five_thousand_digits_unquoted_in_set(cli):
     # tomllib's int() of over 4300 digits is a plain ValueError: the value is then text
     run = cli("validate", "--set", f"layer2.k_x={'9' * 5000} N/mm")
     assert run.code == 2 and "longer than 200 characters" in run.stderr
+
+
+@pytest.mark.parametrize(("unit", "kind", "factor"), [
+    ("mm", "length", 1e-3), ("um", "length", 1e-6), ("µm", "length", 1e-6),
+    ("ms", "time", 1e-3), ("kV", "voltage", 1e3), ("um/V", "displacement_per_volt", 1e-6),
+    (" s ", "time", 1.0)])
+def test_parse_unit(unit, kind, factor):
+    from cellact.units import parse_unit
+
+    assert parse_unit(unit, kind, "u") == pytest.approx(factor, rel=1e-12)
+
+
+@pytest.mark.parametrize(("unit", "message"), [
+    ("", "u = '': cannot read it as a unit (it is empty); expected a unit of a length such as "
+         "'mm'"),
+    ("N", "u = 'N': expected a unit of a length ([length]), such as 'mm'"),
+    ("1/0 m", "cannot read it as a unit"),
+    ("10**10 m", "cannot read it as a unit"),
+    ("furlongz", "unknown unit 'furlongz'"),
+    ("m" * 300, "longer than 200 characters"),
+    (3, "u = 3: expected a unit of a length as text, e.g. 'mm'")])
+def test_parse_unit_refuses(unit, message):
+    from cellact.units import parse_unit
+
+    with pytest.raises(DesignError, match=re.escape(message)):
+        parse_unit(unit, "length", "u")

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["REFERENCES", "PaperValue", "PaperModes", "PaperFlapping", "PROTOTYPE_STATICS", "PROTOTYPE_MODES",
-           "FLAPPING"]
+__all__ = ["REFERENCES", "PaperValue", "PaperModes", "PaperFlapping", "PROTOTYPE_STATICS",
+           "PROTOTYPE_MODES", "FLAPPING"]
 
 
 #: What a design can say it is a model of (its ``reference`` key), with what that means.

@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     import pint
 
 __all__ = ["Kind", "KINDS", "parse_quantity", "parse_number", "to_display", "format_quantity",
-           "format_si"]
+           "format_number", "format_si", "quote_value", "parse_unit"]
 
 
 @dataclass(frozen=True)
@@ -321,6 +321,16 @@ def _shown(raw: object) -> str:
     return text if len(text) <= SHOWN_LENGTH else f"{text[:SHOWN_LENGTH]}…"
 
 
+def quote_value(raw: object) -> str:
+    """A value as an error message quotes it: its ``repr``, cut to about 40 characters (a
+    long string or list, a huge integer are never printed whole).
+
+    >>> quote_value("x" * 100)
+    "'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx'… (100 characters)"
+    """
+    return _shown(raw)
+
+
 # Unit spellings offered as "did you mean" besides the registry's own names and symbols.
 _COMMON = ("m", "mm", "um", "µm", "nm", "pm", "cm", "km", "micron", "g", "kg", "mg", "N", "mN",
            "kN", "Pa", "kPa", "MPa", "GPa", "V", "mV", "kV", "J", "mJ", "kJ", "Hz", "kHz", "s",
@@ -518,6 +528,42 @@ def parse_quantity(raw: object, kind: str, field: str) -> float:
     return value
 
 
+def parse_unit(raw: object, kind: str, field: str) -> float:
+    """The SI factor of a unit written alone (a data file's ``"um"``, ``"N/mm"``), read by the
+    unit rule of the quantity grammar: ``value_in_si = number * factor``.
+
+    >>> parse_unit("mm", "length", "displacement unit")
+    0.001
+
+    Raises
+    ------
+    DesignError
+        When ``raw`` is not a unit of the grammar, or of another dimension than ``kind``'s.
+    """
+    k = KINDS[kind]
+    if not isinstance(raw, str):
+        raise DesignError(f"{field} = {_shown(raw)}: expected a unit of {k.name} as text, "
+                          f"e.g. '{k.display}'")
+    text = raw.strip()
+    try:
+        if len(text) > MAX_LENGTH:
+            raise _Refused(f"longer than {MAX_LENGTH} characters")
+        if not text:
+            raise _Refused("it is empty")
+        _unit_terms(text)  # the grammar first: a bad text never imports pint
+        factor = _conversion(text, k.si)
+    except _Refused as exc:
+        raise DesignError(f"{field} = {_shown(raw)}: cannot read it as a unit ({exc}); "
+                          f"expected a unit of {k.name} such as '{k.display}'") from None
+    except _WrongDimension:
+        raise DesignError(f"{field} = {_shown(raw)}: expected a unit of {k.name} "
+                          f"({k.dimension}), such as '{k.display}'") from None
+    if not (math.isfinite(factor) and factor > 0):
+        raise DesignError(f"{field} = {_shown(raw)}: a unit without a finite, positive factor "
+                          f"to {k.si}")
+    return factor
+
+
 def parse_number(raw: object, field: str) -> float:
     """A plain number without a unit (a count, a ratio, a percentage), read by the number
     rule of the quantity grammar: finite, ASCII digits, no expression.
@@ -573,13 +619,106 @@ def to_display(value: float, kind: str, unit: str | None = None) -> float:
 
 
 def format_quantity(value: float | None, kind: str, digits: int = 4,
-                    unit: str | None = None) -> str:
-    """Format an SI value in the unit people read, e.g. ``'12 N/mm'``."""
+                    unit: str | None = None, *, prefix: bool = False) -> str:
+    """Format an SI value in the unit people read, e.g. ``'12 N/mm'``.
+
+    With ``prefix``, the number is written by :func:`format_number`: ``digits``
+    significant digits, never in e-notation, the display unit's SI prefix moved when the
+    number reads badly in it (``3415 µm`` reads ``3.415 mm``, ``3.833e+04 N/mm`` reads
+    ``38.33 kN/mm``). Without it (error messages), ``%g`` in the display unit.
+    """
     if value is None:
         return "—"
     k = KINDS[kind]
     shown = to_display(value, kind, unit)
+    if prefix:
+        return format_number(shown, digits, unit or k.display)
     return f"{shown:.{digits}g} {_pretty(unit or k.display)}"
+
+
+#: SI prefixes by power of ten, and the units that take one.
+_PREFIXES = {-12: "p", -9: "n", -6: "u", -3: "m", 0: "", 3: "k", 6: "M", 9: "G"}
+_PREFIXED_UNITS = ("Pa", "Hz", "m", "g", "N", "J", "V", "s", "W", "A")
+_TO_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _split_prefix(unit: str) -> tuple[int, str, str] | None:
+    """``"N/mm"`` as (0, "N", "/mm"), ``"kJ/m^3"`` as (3, "J", "/m^3"); ``None`` when the
+    first factor of ``unit`` takes no SI prefix (``deg``, ``1/s``, ``mm^3``)."""
+    match = re.match(r"([A-Za-zµ]+)(.*)", unit)
+    if match is None or match.group(2).startswith("^"):
+        return None
+    head, rest = match.groups()
+    head = head.replace("µ", "u")
+    for base in _PREFIXED_UNITS:
+        if head == base:
+            return 0, base, rest
+        if head.endswith(base) and len(head) == len(base) + 1:
+            power = {v: k for k, v in _PREFIXES.items() if v}.get(head[0])
+            if power is not None:
+                return power, base, rest
+    return None
+
+
+def _shown_prefix(power: int) -> str:
+    return _PREFIXES[power].replace("u", "µ")
+
+
+def _plain(value: float, digits: int) -> str:
+    """``value`` to ``digits`` significant digits in fixed notation, trailing zeros cut."""
+    if value == 0:
+        return "0"
+    exponent = math.floor(math.log10(abs(value)))
+    decimals = digits - 1 - exponent
+    rounded = round(value, decimals)
+    text = f"{rounded:.{max(decimals, 0)}f}"
+    if "." in text:
+        text = text.rstrip("0").rstrip(".")
+    return "0" if text in ("-0", "") else text
+
+
+def format_number(value: float | None, digits: int = 4, unit: str = "") -> str:
+    """A number as the report and the tables show every number: ``digits`` significant
+    digits, never in e-notation, with ``unit`` (given in this module's spelling, ``um``,
+    ``N*mm/rad``, ``m^3``).
+
+    When ``unit`` takes an SI prefix and the number reads badly in it (outside [0.1, 1000),
+    or [0.01, 10000) for a compound unit), the prefix is moved so that the number lies in
+    [1, 1000) (``format_number(3415, 4, "um")`` is ``"3.415 mm"``); otherwise the number
+    is written in full between 10⁻³ and 10⁶ and as ``m×10ⁿ`` outside. ``None`` and NaN
+    are a dash; infinities ``∞``.
+    """
+    if value is None or math.isnan(value):
+        return "—"
+    tail = f" {_pretty(unit)}" if unit and unit not in ("%", "°") else unit
+    tail = " %" if unit == "%" else tail
+    if math.isinf(value):
+        return ("∞" if value > 0 else "-∞") + tail
+    split = _split_prefix(unit) if unit and value != 0 else None
+    if split is not None:
+        power, base, rest = split
+        mantissa = float(f"{value:.{digits - 1}e}")  # rounded first: 999.96 is 1000
+        # the display unit stays while the number reads well in it: [0.1, 1000) for a
+        # plain unit (0.345 g, 480 µm), [0.01, 10000) for a compound one (0.011 N/mm)
+        low, high = (0.01, 1e4) if rest else (0.1, 1e3)
+        if rest == "/mm" and abs(mantissa) < 0.1:  # 0.011 N/mm reads 11 N/m
+            return format_number(value * 1e3, digits, _PREFIXES[power] + base + "/m")
+        if low <= abs(mantissa) < high:
+            return f"{_plain(value, digits)} {_pretty(unit)}"
+        shift = 3 * math.floor(math.log10(abs(mantissa)) / 3)
+        total = min(max(power + shift, min(_PREFIXES)), max(_PREFIXES))
+        if base == "g" and total > 3:  # no Mg: kilograms
+            total = 3
+        scaled = mantissa / 10.0 ** (total - power)
+        if 1e-3 <= abs(scaled) < 1e6:
+            return f"{_plain(scaled, digits)} {_shown_prefix(total)}{base}{_pretty(rest)}"
+        value, tail = scaled, f" {_shown_prefix(total)}{base}{_pretty(rest)}"
+    if value == 0 or 1e-3 <= abs(value) < 1e6:
+        return _plain(value, digits) + tail
+    mantissa_text, exp = f"{value:.{digits - 1}e}".split("e")
+    mantissa_text = mantissa_text.rstrip("0").rstrip(".") if "." in mantissa_text else \
+        mantissa_text
+    return f"{mantissa_text}×10{str(int(exp)).translate(_TO_SUPERSCRIPT)}{tail}"
 
 
 def _pretty(unit: str) -> str:

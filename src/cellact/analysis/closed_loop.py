@@ -9,14 +9,15 @@ output from its value at that equilibrium, and the voltage is clipped to 0..V_ma
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import odeint
 
+from cellact.analysis.frequency import frequency_response, interpolated_peak
 from cellact.analysis.modes import analyze_modes
 from cellact.analysis.servo import StepMetrics, _c_system, plant, plant_sign, step_metrics
 from cellact.design.chain import Design
@@ -26,7 +27,8 @@ from cellact.dynamics.chain import ChainModel
 from cellact.dynamics.formulations import chain_model, linearize
 from cellact.errors import ModelError
 
-__all__ = ["ServoRun", "servo_step", "ResonantDrive", "resonant_drive"]
+__all__ = ["ServoRun", "servo_step", "ResonantDrive", "resonant_drive", "cycle_amplitudes",
+           "CYCLES"]
 
 Array = NDArray[np.float64]
 
@@ -138,7 +140,35 @@ def servo_step(design: Design, compensator: Rational | Sequence[Rational], refer
 
 @dataclass(frozen=True)
 class ResonantDrive:
-    """Resonant drive by a phase-locked loop, beside a drive at a fixed frequency."""
+    """Resonant drive by a phase-locked loop, beside a drive at a fixed frequency.
+
+    Attributes
+    ----------
+    time, frequency_hz, output, fixed_output : ndarray, (nsamples,)
+        The run: s, the PLL's drive frequency (Hz), the output (m, from its rest value)
+        under the PLL and under the fixed frequency.
+    fixed_frequency_hz : float
+        The fixed drive: the first mode of the starting design.
+    natural_frequency_hz : (float, float)
+        The first mode before and after the wing mass changes.
+    change_time : float
+        When the wing mass changes, s.
+    amplitude, fixed_amplitude : float
+        The output's amplitude at the end of the run, PLL and fixed, m: a least-squares fit
+        of a sinusoid in the drive phase over the last :data:`CYCLES` cycles (exact however
+        few samples a cycle has).
+    envelope_time, envelope : ndarray, (ngroups,)
+        The PLL run's amplitude fitted over successive groups of :data:`CYCLES` cycles, at
+        each group's mean time (s, m).
+    settled : bool
+        Whether the PLL's amplitude settled before the run ended (see
+        :func:`resonant_drive`); if not, ``amplitude`` is still changing.
+    linear_amplitude : float
+        The steady amplitude the linear model predicts at the PLL's final frequency,
+        A |H(j 2π f)| about the bias, m (an independent check of ``amplitude``).
+    linear_peak_amplitude : float
+        A times the peak of the linear model's |H| near the final first mode, m.
+    """
 
     time: Array
     frequency_hz: Array
@@ -149,11 +179,62 @@ class ResonantDrive:
     change_time: float
     amplitude: float
     fixed_amplitude: float
+    envelope_time: Array = field(default_factory=lambda: np.zeros(0))
+    envelope: Array = field(default_factory=lambda: np.zeros(0))
+    settled: bool = True
+    linear_amplitude: float = math.nan
+    linear_peak_amplitude: float = math.nan
+
+    @property
+    def amplification(self) -> float:
+        """PLL amplitude over the fixed drive's, at the end of the run."""
+        return self.amplitude / self.fixed_amplitude if self.fixed_amplitude > 0 else math.inf
+
+
+#: Drive cycles per amplitude fit.
+CYCLES = 4
+
+
+def cycle_amplitudes(time: Array, phase: Array, y: Array,
+                     cycles: int = CYCLES) -> tuple[Array, Array]:
+    """(t, amplitude) of y fitted as a sin ψ + b cos ψ + c over successive groups of
+    ``cycles`` whole cycles of the drive phase ψ (rad): the group's mean time and
+    hypot(a, b). Least squares on the samples: exact for a steady sinusoid at any sampling
+    rate with a few samples per cycle. Groups with fewer than 4 samples are dropped."""
+    group = np.floor(phase / (2 * math.pi * cycles)).astype(np.int64)
+    starts = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+    ends = np.r_[starts[1:], len(group)]
+    whole = ends - starts >= 4
+    if len(starts) > 2:  # the first and last groups are partial
+        whole[0] = whole[-1] = False
+    starts, ends = starts[whole], ends[whole]
+    if not len(starts):
+        return np.zeros(0), np.zeros(0)
+    sn, cs = np.sin(phase), np.cos(phase)
+    basis = np.stack((sn, cs, np.ones_like(sn)), axis=-1)              # (n, 3)
+    terms = np.concatenate((basis[:, :, None] * basis[:, None, :],
+                            (basis * y[:, None])[:, :, None]), axis=2)  # (n, 3, 4)
+    total = np.concatenate((np.zeros((1, 3, 4)), np.cumsum(terms, axis=0)))
+    sums = total[ends] - total[starts]                                  # (groups, 3, 4)
+    coef = np.linalg.solve(sums[:, :, :3], sums[:, :, 3:])[..., 0]
+    mid = 0.5 * (time[starts] + time[ends - 1])
+    return mid, np.hypot(coef[:, 0], coef[:, 1])
+
+
+def _settled(t_env: Array, env: Array, span: float, tolerance: float) -> bool:
+    """Whether the envelope changed by less than ``tolerance`` (relative) over ``span`` s
+    at the end."""
+    if len(env) < 3 or t_env[-1] - t_env[0] < span:
+        return False
+    before = float(np.interp(t_env[-1] - span, t_env, env))
+    return abs(env[-1] - before) <= tolerance * abs(env[-1])
 
 
 def resonant_drive(design: Design, duration: float, amplitude_v: float, wing_mass: float | None,
                    output: str = "load_1", bias_voltage: float | None = None,
-                   sample_rate: float = 2000.0) -> ResonantDrive:
+                   sample_rate: float = 2000.0, *, settle: bool = True,
+                   tolerance: float = 0.01, max_duration: float | None = None,
+                   progress: Callable[[float, float], None] | None = None) -> ResonantDrive:
     """Drive at the first mode with a PLL; change the wing mass half way (if given).
 
     The drive is V = V_bias + A sin ψ, ψ' = 2π f. The low-passed products of the output
@@ -162,17 +243,29 @@ def resonant_drive(design: Design, duration: float, amplitude_v: float, wing_mas
     than the resonator settles (gain ζ²ωf/2, filter ≥ 1/(2ζω)), and f is kept within a
     quarter and four times the first modes. The fixed-frequency run keeps the first mode of
     the starting design.
+
+    With ``settle`` the run goes on past ``duration`` (up to ``max_duration``, default
+    four times ``duration``) until the PLL's amplitude has settled: its cycle amplitude
+    (:func:`cycle_amplitudes`) changed by less than ``tolerance`` over the last envelope
+    time constant 1/(ζω) (at least 5 cycles); ``settled`` says whether it did. The
+    result's ``linear_amplitude`` is the linear model's steady amplitude at the final
+    frequency. ``progress(done_s, planned_s)`` is called after each piece of the run.
     """
     v_max = design.stack.max_voltage
     bias = v_max / 2 if bias_voltage is None else bias_voltage
     if amplitude_v <= 0 or bias - amplitude_v < 0 or bias + amplitude_v > v_max:
         raise ModelError(f"--amplitude {amplitude_v:g} V about {bias:g} V leaves 0..{v_max:g} V")
+    if not duration > 0 or not math.isfinite(duration):
+        raise ModelError(f"--duration {duration:g} s: expected a positive time")
+    if not 0 < tolerance < 1:
+        raise ModelError(f"tolerance {tolerance:g}: expected a fraction between 0 and 1")
+    limit = 4 * duration if max_duration is None else max(max_duration, duration)
     before = design
     after = before if wing_mass is None else with_values(before, {"load.wing_mass": wing_mass})
-    f1 = [float(analyze_modes(linearize(d, bias_voltage=bias)).natural_frequencies_hz[0])
-          for d in (before, after)]
+    linear = [linearize(d, bias_voltage=bias) for d in (before, after)]
+    f1 = [float(analyze_modes(m).natural_frequencies_hz[0]) for m in linear]
     models = [chain_model(d) for d in (before, after)]
-    sign = plant_sign(plant(linearize(before, bias_voltage=bias), "voltage", output))
+    sign = plant_sign(plant(linear[0], "voltage", output))
     f_per_v = models[0].p.drive_sign * models[0].p.force_per_volt
     n = models[0].ndof
     k = _index(models[0], output)
@@ -202,28 +295,62 @@ def resonant_drive(design: Design, duration: float, amplitude_v: float, wing_mas
         return rhs
 
     change = duration / 2 if wing_mass is not None else duration
-    t = np.linspace(0.0, duration, int(round(duration * sample_rate)) + 1)
-    runs = {}
-    for pll in (True, False):
-        state = np.concatenate((x0, [0.0, f1[0], 0.0, 0.0]))
-        pieces: list[Array] = []
-        for seg, (lo, hi) in enumerate(((0.0, change), (change, duration))):
-            times = t[(t >= lo) & (t <= hi)]
-            if len(times) < 2:
-                continue
-            if seg == 1 and pieces:
-                times = np.concatenate(([lo], times[times > lo]))
-            sol = odeint(make(models[seg], dampers[seg], pll), state, times, tfirst=True,
+    dt = 1.0 / sample_rate
+    piece = max(20.0 / f1[0], 2.0)          # s of run between progress calls and checks
+    span = max(5.0 / f1[1], 1.0 / (zeta * 2 * math.pi * f1[1]))
+    states = {pll: np.concatenate((x0, [0.0, f1[0], 0.0, 0.0])) for pll in (True, False)}
+    runs: dict[bool, list[Array]] = {True: [states[True][None]], False: [states[False][None]]}
+    times = [np.zeros(1)]
+    t_now, samples, settled = 0.0, 0, False
+    while True:
+        end = t_now + piece if t_now + piece < duration else (
+            duration if t_now < duration - 0.5 * dt else min(t_now + piece, limit))
+        if t_now < change < end:
+            end = change
+        count = int(round(end * sample_rate)) - samples
+        if count < 1:
+            break
+        grid = (samples + np.arange(count + 1)) / sample_rate
+        grid[0] = t_now
+        seg = 1 if t_now >= change - 0.5 * dt else 0
+        for pll in (True, False):
+            sol = odeint(make(models[seg], dampers[seg], pll), states[pll], grid, tfirst=True,
                          rtol=1e-7, atol=1e-11, mxstep=200000)
-            state = sol[-1]
-            pieces.append(sol if not pieces else sol[1:])
-        runs[pll] = np.vstack(pieces)
-    out_pll = runs[True][:, k] - y0
-    out_fixed = runs[False][:, k] - y0
-    tail = t > duration - min(0.2 * duration, 20 / f1[1])
+            states[pll] = sol[-1]
+            runs[pll].append(sol[1:])
+        times.append(grid[1:])
+        samples += count
+        t_now = float(grid[-1])
+        done = False
+        if t_now >= duration - 0.5 * dt:
+            run = np.vstack(runs[True])
+            t_all = np.concatenate(times)
+            t_env, env = cycle_amplitudes(t_all, run[:, 2 * n], run[:, k] - y0)
+            after_change = t_env > (change if wing_mass is not None else 0.0)
+            settled = bool(_settled(t_env[after_change], env[after_change], span, tolerance))
+            done = not settle or settled or t_now >= limit - 0.5 * dt
+        if progress is not None:
+            progress(t_now, t_now if done else duration if t_now < duration - 0.5 * dt
+                     else limit)
+        if done:
+            break
+    t = np.concatenate(times)
+    pll_run, fixed_run = np.vstack(runs[True]), np.vstack(runs[False])
+    out_pll = pll_run[:, k] - y0
+    out_fixed = fixed_run[:, k] - y0
+    t_env, env = cycle_amplitudes(t, pll_run[:, 2 * n], out_pll)
+    _, env_fixed = cycle_amplitudes(t, fixed_run[:, 2 * n], out_fixed)
+    f_end = float(pll_run[-1, 2 * n + 1])
+    fr = frequency_response(linear[1], np.array([f_end]), "voltage", output, markers=False)
+    band = np.geomspace(0.8 * f1[1], 1.25 * f1[1], 801)
+    peak = frequency_response(linear[1], band, "voltage", output, markers=False)
+    _, h_peak = interpolated_peak(band, peak.response[0], near_hz=f1[1])
     return ResonantDrive(
-        time=t, frequency_hz=runs[True][:, 2 * n + 1], output=out_pll, fixed_output=out_fixed,
+        time=t, frequency_hz=pll_run[:, 2 * n + 1], output=out_pll, fixed_output=out_fixed,
         fixed_frequency_hz=f1[0], natural_frequency_hz=(f1[0], f1[1]), change_time=change,
-        amplitude=float(0.5 * np.ptp(out_pll[tail])),
-        fixed_amplitude=float(0.5 * np.ptp(out_fixed[tail])),
+        amplitude=float(env[-1]) if len(env) else math.nan,
+        fixed_amplitude=float(env_fixed[-1]) if len(env_fixed) else math.nan,
+        envelope_time=t_env, envelope=env, settled=settled,
+        linear_amplitude=amplitude_v * float(abs(fr.response[0, 0])),
+        linear_peak_amplitude=amplitude_v * h_peak,
     )

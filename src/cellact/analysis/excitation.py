@@ -40,6 +40,7 @@ from cellact.analysis.frequency import frequency_response, log_grid
 from cellact.analysis.modes import analyze_modes
 from cellact.analysis.signals import EXPERIMENT_CHIRP, Signal, chirp, sine, step
 from cellact.design.chain import Design
+from cellact.design.rhombus import RhombusLayer
 from cellact.dynamics.formulations import linearize
 from cellact.dynamics.linear import LinearModel
 from cellact.errors import ModelError
@@ -190,7 +191,11 @@ def drive_signal(design: Design, kind: str, duration: float, *,
         band = band_hz if kind == "chirp" else (frequency, frequency)
         if kind == "sine" and frequency <= 0:
             raise ModelError(f"--frequency {frequency:g} Hz: expected a positive frequency")
-        r = linear_range(linearize(design), design.outermost.theta0, band)
+        outer = design.outermost
+        if not isinstance(outer, RhombusLayer):
+            raise ModelError("the dynamic model needs a rhombus as the outermost layer; "
+                             f"layer{design.depth} is a lumped unit")
+        r = linear_range(linearize(design), outer.theta0, band)
         level = {"chirp": lambda: v_min + r.chirp_span(v_min), "step": r.step,
                  "sine": lambda: r.sine(offset)}[kind]()
         range_note = r.describe(_damping(design))

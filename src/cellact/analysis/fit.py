@@ -14,31 +14,48 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import least_squares
 from scipy.signal import find_peaks
+from scipy.stats import qmc
 from scipy.stats import t as student_t
 
 from cellact.analysis.frequency import frequency_response
 from cellact.analysis.modes import analyze_modes
+from cellact.analysis.stabilization import stabilization_diagram
+from cellact.analysis.tune import Target, match_frequencies
 from cellact.design.chain import Design
-from cellact.design.paths import field_at, with_values
+from cellact.design.paths import resolve_parameter, with_values
 from cellact.dynamics.formulations import linearize
 from cellact.errors import DesignError, ModelError
 from cellact.measure.records import FRFRecord
+from cellact.statics.lumped import value_in_use
 
-__all__ = ["FitResult", "fit_model", "peak_weights", "resolve_parameter"]
+__all__ = ["FitResult", "FitRecord", "fit_model", "peak_weights", "resolve_parameter", "LOCAL_RUNS",
+           "ALTERNATIVE_COST", "SCREEN_EVALUATIONS"]
 
-_SHORT = ("k_x", "k_y", "suspended_mass", "theta0", "oblique_link_mass", "side_link_mass",
-          "output_link_mass", "oblique_link_inertia")
+#: Local fits run from this many of the starting points, those of lowest cost.
+LOCAL_RUNS = 3
+#: A local minimum whose cost is within this factor of the best's is listed beside it.
+ALTERNATIVE_COST = 1.5
+#: Function evaluations of a screening fit; the promising ones then run to convergence.
+SCREEN_EVALUATIONS = 40
 
 
 @dataclass(frozen=True)
 class FitResult:
-    """Fitted values with 95 % intervals, their correlation, and the fit's quality."""
+    """Fitted values with 95 % intervals, their correlation, and the fit's quality.
+
+    With several records (a joint fit), ``weights``, ``measured_peaks_hz`` and
+    ``model_response`` are the first record's; ``model_responses`` holds each record's.
+    ``start`` says where the best local fit started (``design``, ``measured modes`` or
+    ``hypercube``), ``starts`` how many local fits ran; ``alternatives`` holds the other
+    local minima that fit nearly as well: (values, cost relative to the best).
+    """
 
     design: Design
     names: tuple[str, ...]
@@ -54,21 +71,19 @@ class FitResult:
     model_response: NDArray[np.complex128]
     evaluations: int
     seconds: float
+    start: str = "design"
+    starts: int = 1
+    alternatives: tuple[tuple[tuple[float, ...], float], ...] = ()
+    model_responses: tuple[NDArray[np.complex128], ...] = ()
 
 
-def resolve_parameter(design: Design, name: str) -> str:
-    """A full key path: short names (``k_x``) mean the outermost layer's."""
-    key = name.strip()
-    if key in _SHORT:
-        key = f"layer{design.depth}.{key}"
-    elif key in ("damping_ratio", "zeta"):
-        key = "damping.ratio"
-    elif key in ("force_per_volt", "f0"):
-        key = "drive.force_per_volt"
-    value, spec = field_at(design, key)
-    if spec.role not in ("quantity", "number"):
-        raise DesignError(f"--fit {name}: expected a numeric design value")
-    return key
+@dataclass(frozen=True)
+class FitRecord:
+    """One measured FRF of a joint fit and the design values that are its own (key paths
+    or short names, SI), e.g. ``{"load.wing_mass": 0.22e-3}``."""
+
+    frf: FRFRecord
+    values: Mapping[str, float] = field(default_factory=dict)
 
 
 def peak_weights(freqs: NDArray[np.float64], response: NDArray[np.complex128],
@@ -90,12 +105,20 @@ def peak_weights(freqs: NDArray[np.float64], response: NDArray[np.complex128],
     return w, freqs[peaks]
 
 
-def fit_model(design: Design, frf: FRFRecord, parameters: Sequence[str],
+def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: Sequence[str],
               bounds: Mapping[str, tuple[float, float]] | None = None,
               bands: Sequence[tuple[float, float]] | None = None, use_coherence: bool = False,
               objective: str = "complex", formulation: str = "derived",
-              input: str = "voltage", output: str = "output") -> FitResult:
-    """Fit ``parameters`` of ``design`` to a measured FRF (output/input, SI).
+              input: str = "voltage", output: str = "output", multistart: int = 8,
+              seed: int = 0) -> FitResult:
+    """Fit ``parameters`` of ``design`` to a measured FRF (output/input, SI), or jointly to
+    several records (:class:`FitRecord`) that share the fitted values and each have their
+    own values of others (the paper's three wing masses, Sec. V-B).
+
+    The starting points are the design's values, the values whose modes are the measured
+    ones, and ``multistart`` points of a Latin hypercube in log space (``seed``); local fits
+    run from the :data:`LOCAL_RUNS` of lowest cost. The best fit is kept, and others that fit
+    nearly as well at other values are listed in :attr:`FitResult.alternatives`.
 
     Raises
     ------
@@ -111,57 +134,95 @@ def fit_model(design: Design, frf: FRFRecord, parameters: Sequence[str],
     keys = [resolve_parameter(design, p) for p in parameters]
     if len(set(keys)) != len(keys):
         raise DesignError("fit: a parameter is named twice")
-    f, h_meas = frf.frequency_hz, frf.response
-    if bands:
-        w = np.zeros_like(f)
-        for band_lo, band_hi in bands:
-            w[(f >= band_lo) & (f <= band_hi)] = 1.0
-        _, peaks = peak_weights(f, h_meas)
-    else:
-        w, peaks = peak_weights(f, h_meas)
-    if use_coherence and frf.coherence is not None:
-        w = w * frf.coherence
-    if np.count_nonzero(w) <= len(keys):
+    records = [FitRecord(frf)] if isinstance(frf, FRFRecord) else list(frf)
+    if not records:
+        raise DesignError("fit: give at least one record")
+    own = [{resolve_parameter(design, k): float(v) for k, v in r.values.items()}
+           for r in records]
+    for values in own:
+        shared = sorted(set(values) & set(keys))
+        if shared:
+            raise DesignError(f"fit: {shared[0]} is both fitted and given per record")
+    designs = [with_values(design, values) if values else design for values in own]
+    weights, peaks_of = [], []
+    for r in records:
+        f, h_meas = r.frf.frequency_hz, r.frf.response
+        if bands:
+            w = np.zeros_like(f)
+            for band_lo, band_hi in bands:
+                w[(f >= band_lo) & (f <= band_hi)] = 1.0
+            _, peaks = peak_weights(f, h_meas)
+        else:
+            w, peaks = peak_weights(f, h_meas)
+        if use_coherence and r.frf.coherence is not None:
+            w = w * r.frf.coherence
+        weights.append(w)
+        peaks_of.append(peaks)
+    if sum(np.count_nonzero(w) for w in weights) <= len(keys):
         raise ModelError("fit: too few weighted frequencies for the parameters")
     x0, lo, hi = [], [], []
     bounds = dict(bounds or {})
     for key in keys:
-        value, _ = field_at(design, key)
+        value = value_in_use(design, key)
         if value is None or value <= 0:
             raise DesignError(f"--fit {key}: needs a positive starting value in the design")
         b = bounds.get(key, (value / 20, value * 20))
         x0.append(float(value))
         lo.append(b[0])
         hi.append(b[1])
-    sw = np.sqrt(w)
-    scale = np.abs(h_meas)
+    sws = [np.sqrt(w) for w in weights]
 
-    def model(logx: NDArray[np.float64]) -> NDArray[np.complex128]:
-        d = with_values(design, dict(zip(keys, np.exp(logx), strict=True)))
-        return frequency_response(linearize(d, formulation), f, input, output,
-                                  markers=False).response[0]
+    def models(logx: NDArray[np.float64]) -> list[NDArray[np.complex128]]:
+        values = dict(zip(keys, np.exp(logx), strict=True))
+        return [frequency_response(linearize(with_values(d, values), formulation),
+                                   r.frf.frequency_hz, input, output,
+                                   markers=False).response[0]
+                for d, r in zip(designs, records, strict=True)]
 
     def residuals(logx: NDArray[np.float64]) -> NDArray[np.float64]:
-        h = model(logx)
-        if objective == "complex":
-            r = sw * (h - h_meas) / scale
-            return np.concatenate((r.real, r.imag))
-        with np.errstate(divide="ignore"):
-            dmag = np.log(np.abs(h)) - np.log(np.abs(h_meas))
-        dph = np.angle(h / h_meas)
-        return np.concatenate((sw * dmag, sw * dph))
+        parts = []
+        for h, r, sw in zip(models(logx), records, sws, strict=True):
+            h_meas = r.frf.response
+            if objective == "complex":
+                res = sw * (h - h_meas) / np.abs(h_meas)
+                parts += [res.real, res.imag]
+            else:
+                with np.errstate(divide="ignore"):
+                    dmag = np.log(np.abs(h)) - np.log(np.abs(h_meas))
+                parts += [sw * dmag, sw * np.angle(h / h_meas)]
+        return np.concatenate(parts)
 
-    start = np.log(np.clip(x0, lo, hi))
-    sol = least_squares(residuals, start, bounds=(np.log(lo), np.log(hi)), x_scale=1.0,
-                        diff_step=1e-6, xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=300)
-    if sol.status <= 0:
-        raise ModelError(f"fit did not converge: {sol.message}")
+    log_lo, log_hi = np.log(lo), np.log(hi)
+
+    def local(start: NDArray[np.float64], evaluations: int) -> Any:
+        return least_squares(residuals, start, bounds=(log_lo, log_hi), x_scale=1.0,
+                             diff_step=1e-6, xtol=1e-10, ftol=1e-10, gtol=1e-10,
+                             max_nfev=evaluations)
+
+    # screen the starts of lowest cost with short local fits, then finish each distinct
+    # minimum that fits nearly as well as the best
+    starts = _starts(designs[0], records[0].frf, keys, x0, lo, hi, formulation, output,
+                     multistart, seed)
+    costs = [0.5 * float(np.sum(residuals(x) ** 2)) for _, x in starts]
+    chosen = sorted(range(len(starts)), key=lambda i: costs[i])[:LOCAL_RUNS]
+    screened = sorted(((starts[i][0], local(starts[i][1], SCREEN_EVALUATIONS))
+                       for i in chosen), key=lambda run: run[1].cost)
+    runs = [(how, r if r.status > 0 else local(r.x, 300)) for how, r in screened
+            if r.cost <= ALTERNATIVE_COST * screened[0][1].cost]
+    converged = sorted(((how, r) for how, r in runs if r.status > 0),
+                       key=lambda run: run[1].cost)
+    if not converged:
+        raise ModelError(f"fit did not converge from any of {len(runs)} starts: "
+                         f"{runs[0][1].message}")
+    start_how, sol = converged[0]
+    alternatives = _alternatives(converged, keys)
+    runs = screened + runs
     p = len(keys)
     jtj = sol.jac.T @ sol.jac
     if np.linalg.cond(jtj) > 1e12:
         raise ModelError(f"fit: {', '.join(keys)} cannot be told apart by these data (the "
                          "Jacobian is singular); fit fewer parameters or weight other bands")
-    dof = int(max(int(np.count_nonzero(np.concatenate((sw, sw)))) - p, 1))
+    dof = int(max(2 * sum(int(np.count_nonzero(sw)) for sw in sws) - p, 1))
     s2 = float(sol.fun @ sol.fun) / dof
     cov = s2 * np.linalg.inv(jtj)
     sd = np.sqrt(np.diag(cov))
@@ -182,11 +243,65 @@ def fit_model(design: Design, frf: FRFRecord, parameters: Sequence[str],
     fitted = with_values(design, dict(zip(keys, values, strict=True)))
     return FitResult(
         design=fitted, names=tuple(keys), initial=tuple(x0), values=tuple(map(float, values)),
-        ci95=ci, correlation=corr, residual_rms=float(np.sqrt(s2)), weights=w,
+        ci95=ci, correlation=corr, residual_rms=float(np.sqrt(s2)), weights=weights[0],
         natural_frequencies_before_hz=analyze_modes(linearize(design, formulation))
         .natural_frequencies_hz,
         natural_frequencies_after_hz=analyze_modes(linearize(fitted, formulation))
         .natural_frequencies_hz,
-        measured_peaks_hz=peaks, model_response=model(sol.x), evaluations=int(sol.nfev),
-        seconds=time.perf_counter() - started,
+        measured_peaks_hz=peaks_of[0], model_response=models(sol.x)[0],
+        evaluations=sum(int(r.nfev) for _, r in runs) + len(starts),
+        seconds=time.perf_counter() - started, start=start_how, starts=len(runs),
+        alternatives=alternatives, model_responses=tuple(models(sol.x)),
     )
+
+
+def _starts(design: Design, frf: FRFRecord, keys: Sequence[str], x0: Sequence[float],
+            lo: Sequence[float], hi: Sequence[float], formulation: str, output: str,
+            multistart: int, seed: int) -> list[tuple[str, NDArray[np.float64]]]:
+    """Starting points (logarithms) of the local fits, each with how it was found: the
+    design's values; the values whose modes are the measured ones (the stabilization
+    diagram's modes, by the inverse eigenproblem of :func:`cellact.analysis.tune`); and
+    ``multistart`` points of a Latin hypercube in log space within the bounds."""
+    log_lo, log_hi = np.log(lo), np.log(hi)
+    out = [("design", np.log(np.clip(x0, lo, hi)))]
+    try:
+        modes = stabilization_diagram(frf).modes_hz
+    except ModelError:
+        modes = np.array([])
+    if len(modes) and output == "output":
+        targets = [Target(k + 1, float(f)) for k, f in enumerate(modes)]
+        targets += [Target(k + 1, float(f), "zero") for k, f in enumerate(_dips(frf))]
+        try:
+            sol = match_frequencies(design, targets, keys, x0, lo, hi, formulation,
+                                    limits=False)
+            out.append(("measured modes", np.clip(sol.x, log_lo, log_hi)))
+        except (ModelError, DesignError):
+            pass
+    if multistart > 0:
+        unit = qmc.LatinHypercube(d=len(keys), seed=seed).random(multistart)
+        out += [("hypercube", log_lo + u * (log_hi - log_lo)) for u in unit]
+    return out
+
+
+def _dips(frf: FRFRecord) -> NDArray[np.float64]:
+    """Antiresonances of a measured FRF: minima of log10 |H| with half a decade of
+    prominence, away (0.05 decade) from the band's ends, Hz."""
+    f = frf.frequency_hz
+    dips, _ = find_peaks(-np.log10(np.abs(frf.response)), prominence=0.5)
+    edge = 10**0.05
+    return f[dips[(f[dips] > f[0] * edge) & (f[dips] < f[-1] / edge)]]
+
+
+def _alternatives(converged: list[tuple[str, Any]], keys: Sequence[str]
+                  ) -> tuple[tuple[tuple[float, ...], float], ...]:
+    """Other local minima that fit nearly as well (cost within :data:`ALTERNATIVE_COST`
+    of the best) at values more than 2 % away: the data cannot tell them from the best."""
+    best = converged[0][1]
+    found: list[Any] = [best]
+    for _, r in converged[1:]:
+        if r.cost > ALTERNATIVE_COST * best.cost:
+            continue
+        if all(np.max(np.abs(r.x - f.x)) > math.log(1.02) for f in found):
+            found.append(r)
+    return tuple((tuple(float(v) for v in np.exp(r.x)), float(r.cost / best.cost))
+                 for r in found[1:])

@@ -34,7 +34,7 @@ from cellact.dynamics.linear import INPUTS, LinearModel
 from cellact.errors import ModelError
 
 __all__ = ["FrequencyResponse", "frequency_response", "response_unit", "log_grid",
-           "BATCHED_LIMIT"]
+           "interpolated_peak", "BATCHED_LIMIT"]
 
 #: Models up to this many coordinates are solved as one batched dense solve.
 BATCHED_LIMIT = 64
@@ -90,6 +90,68 @@ def log_grid(fmin: float, fmax: float, points: int) -> NDArray[np.float64]:
     if points < 2:
         raise ModelError(f"points = {points}: expected at least 2")
     return np.geomspace(fmin, fmax, points)
+
+
+def interpolated_peak(frequency_hz: NDArray[np.float64], response: NDArray,
+                      near_hz: float | None = None) -> tuple[float, float]:
+    r"""(f, |H|) of a peak of a sampled response, between the samples.
+
+    The peak is the largest sample, or with ``near_hz`` the local maximum of |H| nearest
+    to it. Near a resonance of damping ζ, :math:`1/|H|^2 \propto \delta^2 + \zeta^2` with
+    the detuning :math:`\delta \approx \ln(f/f_n)`: a parabola in log f. The parabola
+    through that sample and its two neighbours gives the peak's frequency and height,
+    within 1 % even when the step in log f is as large as ζ (where the largest sample can
+    be 10 % below the peak), and to second order in the step as it shrinks.
+    A peak on the grid's edge is the sample itself.
+
+    Parameters
+    ----------
+    frequency_hz : ndarray, (nfreqs,)
+        Increasing, positive.
+    response : ndarray, (nfreqs,)
+        H (complex) or |H|.
+    near_hz : float, optional
+        Pick the local maximum nearest to this frequency (e.g. a natural frequency).
+
+    Returns
+    -------
+    (float, float)
+        The peak's frequency (Hz) and |H| there.
+    """
+    f = np.asarray(frequency_hz, dtype=float)
+    mag = np.abs(np.asarray(response))
+    if f.shape != mag.shape or f.ndim != 1 or len(f) == 0:
+        raise ModelError(f"a peak of {mag.shape} values over {f.shape} frequencies: expected "
+                         "one value per frequency")
+    good = np.isfinite(mag) & (mag > 0)
+    if not np.any(good):
+        raise ModelError("no peak: the response is zero or not finite everywhere")
+    m = np.where(good, mag, 0.0)
+    if near_hz is None:
+        k = int(np.argmax(m))
+    else:
+        local = good.copy()
+        if len(m) > 1:
+            local[1:] &= m[1:] >= m[:-1]
+            local[:-1] &= m[:-1] >= m[1:]
+        candidates = np.flatnonzero(local)
+        if not len(candidates):
+            candidates = np.flatnonzero(good)
+        k = int(candidates[np.argmin(np.abs(np.log(f[candidates] / near_hz)))])
+    if k == 0 or k == len(f) - 1 or not np.all(good[k - 1:k + 2]):
+        return float(f[k]), float(mag[k])
+    x = np.log(f[k - 1:k + 2])
+    y = 1.0 / m[k - 1:k + 2] ** 2
+    # y = a (x - x1)² + b (x - x1) + y1 through the three points (steps may differ)
+    h0, h1 = x[0] - x[1], x[2] - x[1]
+    d0, d1 = y[0] - y[1], y[2] - y[1]
+    a = (d1 * h0 - d0 * h1) / (h0 * h1 * (h1 - h0))
+    b = (d0 * h1**2 - d1 * h0**2) / (h0 * h1 * (h1 - h0))
+    dx = float(np.clip(-b / (2 * a), h0, h1)) if a > 0 else 0.0
+    bottom = y[1] + b * dx + a * dx * dx
+    if not 0 < bottom <= y[1]:
+        return float(f[k]), float(mag[k])
+    return float(f[k] * math.exp(dx)), float(bottom ** -0.5)
 
 
 def response_unit(input: str, output: str) -> str:

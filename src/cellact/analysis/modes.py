@@ -6,8 +6,9 @@ from the dense generalized problem; the lowest k modes of long chains from shift
 Lanczos at σ = 0
 (``scipy.sparse.linalg.eigsh``) with a sparse factorisation of K: no dense matrix and
 no O(N³) work. Zeros of an input-output pair are the finite generalized eigenvalues
-:math:`\lambda = \omega^2` of the pencil :math:`\begin{bmatrix}K & b\\ c & 0\end{bmatrix} -
-\lambda\begin{bmatrix}M & 0\\0 & 0\end{bmatrix}` (Rosenbrock's system matrix); for the lowest
+:math:`\lambda = \omega^2` of the pencil
+:math:`\begin{bmatrix}K & b\\ c & 0\end{bmatrix} - \lambda\begin{bmatrix}M & 0\\0 & 0\end{bmatrix}`
+(Rosenbrock's system matrix); for the lowest
 few of a long chain whose input and output act on one coordinate, the modes of the model with
 that coordinate clamped (:func:`transmission_zeros`). The modal basis of a deferred modal
 damping term is built here (:func:`with_modal_damping`); costs in ``docs/scaling.md``.
@@ -58,6 +59,10 @@ class Mode:
         is a node.
     description : str
         Which masses move, in or out of phase.
+    load_shape : ndarray
+        The load's coordinates ``load_1`` ... ``load_K`` (absolute displacements, m; for a
+        flapping wing ``load_1`` is the wing) in the same scaling as ``shape``; empty
+        without a load.
     """
 
     number: int
@@ -65,6 +70,7 @@ class Mode:
     shape: Array
     effective_mass: float
     description: str
+    load_shape: Array = dataclasses.field(default_factory=lambda: np.zeros(0))
 
 
 @dataclass(frozen=True)
@@ -137,8 +143,9 @@ def uniform_chain_values(model: LinearModel, lam: Array, kap: Array,
                          rows: NDArray[np.intp] | None = None) -> Array:
     r"""Entries ``rows`` of the M-normalised closed-form modes (λ_k, κ_k), (len(rows), K).
 
-    In u = (Y_i, Y_{i+1}, y_pi) = T (sin((i-1)κ), sin(iκ)), :math:`T = [[1, 0], [0, 1],
-    [\alpha, \gamma]]` with :math:`\alpha = -D_{20}/D_{22}`, :math:`\gamma = -D_{21}/D_{22}`,
+    In u = (Y_i, Y_{i+1}, y_pi) = T (sin((i-1)κ), sin(iκ)),
+    :math:`T = [[1, 0], [0, 1], [\alpha, \gamma]]` with :math:`\alpha = -D_{20}/D_{22}`,
+    :math:`\gamma = -D_{21}/D_{22}`,
     the mass norm is :math:`z^TMz = G_{00}S_{aa} + G_{11}S_{bb} + 2G_{01}S_{ab}`,
     :math:`G = T^T M_{cell} T`, with the sums over the units (κ = (2k-1)π/(2N))
     :math:`S_{aa} = \sum\sin^2((i-1)\kappa) = (N-1)/2`, :math:`S_{bb} = (N+1)/2`,
@@ -311,6 +318,10 @@ def analyze_modes(model: LinearModel, lowest: int | None = None, input: str = "v
     assert model.to_paper is not None
     shapes = model.to_paper @ z  # (2N, k)
     c = model.output_vector(output)
+    loads = sorted((name for name in model.output_rows if name[5:].isdigit()
+                    and name.startswith("load_")), key=lambda name: int(name[5:]))
+    load_rows = np.array([model.output_rows[name] for name in loads]).reshape(len(loads),
+                                                                           model.ndof)
     modes = []
     for k in range(len(w2)):
         desc = _describe(shapes[:, k], model.stroke_gain, model.units)
@@ -319,7 +330,7 @@ def analyze_modes(model: LinearModel, lowest: int | None = None, input: str = "v
         scale = out if moves else float(np.max(np.abs(shapes[0::2, k])))
         mass = model.energy_factor / out**2 if moves else math.inf
         modes.append(Mode(k + 1, math.sqrt(max(w2[k], 0.0)) / (2 * math.pi),
-                          shapes[:, k] / scale, mass, desc))
+                          shapes[:, k] / scale, mass, desc, load_rows @ z[:, k] / scale))
     zeros = transmission_zeros(model, input, output, lowest)
     if model.cell is not None:
         method = "closed form for a uniform chain"

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cellact.analysis.design_space import STATUS, evaluate
-from cellact.analysis.sweep import _sink, check_run, result_schema
+from cellact.analysis.sweep import MAX_MEMORY_RESULT, _sink, check_run, result_schema
 from cellact.design.chain import Design
 from cellact.design.paths import field_at
 from cellact.errors import DesignError
@@ -211,7 +211,8 @@ def sample(design: Design, tolerances: Sequence[Tolerance], distribution: str = 
            voltage: float | None = None, output: str | Path | None = None,
            workers: int | None = None, scheduler: str | None = None,
            overwrite: bool = False, progress: Callable[[int, int], None] | None = None,
-           chunk_size: int | None = None) -> SampleResult:
+           chunk_size: int | None = None, memory_limit: float = MAX_MEMORY_RESULT
+           ) -> SampleResult:
     """Propagate tolerances through the statics and the natural frequencies.
 
     Parameters
@@ -253,7 +254,7 @@ def sample(design: Design, tolerances: Sequence[Tolerance], distribution: str = 
     problem = _problem(tolerances, distribution)
     key = _key(problem)
     total = base * (len(tolerances) + 2)
-    check_run(total, modes, output, workers, scheduler)
+    check_run(total, modes, output, workers, scheduler, memory_limit)
     plan = ChunkPlan((total,), chunk_size or DEFAULT_TARGET)
     attrs = {"design": design.name, "formulation": "derived", "distribution": distribution,
              "seed": seed, "base_samples": base,

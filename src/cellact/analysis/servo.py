@@ -30,10 +30,12 @@ from cellact.analysis.modes import analyze_modes
 from cellact.design.compensator import Rational
 from cellact.dynamics.linear import LinearModel
 from cellact.errors import ModelError
+from cellact.units import format_number
 
 __all__ = ["StepMetrics", "LoopAnalysis", "plant", "plant_sign", "analyze_loop", "loop_response",
            "step_metrics",
-           "design_compensator", "expand", "DEFINITIONS"]
+           "design_compensator", "expand", "DEFINITIONS", "FactoredCompensator",
+           "factor_compensator", "format_compensator"]
 
 DEFINITIONS = {
     "gain_margin": "-20 log10 |L| at each phase crossover (angle of L = -180 deg mod 360), dB",
@@ -338,3 +340,148 @@ def design_compensator(models: Sequence[LinearModel], bandwidth_hz: float, gm_db
         f"and margins {gm_db:g} dB, {pm_deg:g} deg on every plant; the best reached "
         f"{worst.min_gain_margin_db:.3g} dB and {worst.min_phase_margin_deg:.3g} deg on its worst "
         f"plant{state} (try a lower bandwidth or more damping)")
+
+
+@dataclass(frozen=True)
+class FactoredCompensator:
+    r"""C(s) as a gain, integrators, zeros and poles, in the Bode (time-constant) form
+
+    .. math:: C(s) = K\,s^{-m}\,\frac{\prod_i (1 - s/z_i)}{\prod_j (1 - s/p_j)},
+
+    so that K is the gain of :math:`s^m C(s)` at s = 0: for a real zero at -ω the factor is
+    (1 + s/ω), for a complex pair of natural frequency ω and damping ζ it is
+    (1 + 2ζ s/ω + s²/ω²).
+
+    Attributes
+    ----------
+    gain : float
+        K, in the units of C times s^-m.
+    integrators : int
+        m: poles at s = 0 less zeros at s = 0 (negative for differentiators).
+    zeros, poles : complex ndarray
+        The non-zero zeros z_i and poles p_j, rad/s, sorted by |·| then by imaginary part
+        (a complex pair's two members are both listed).
+    """
+
+    gain: float
+    integrators: int
+    zeros: NDArray[np.complex128]
+    poles: NDArray[np.complex128]
+
+    def __call__(self, s: complex | NDArray[np.complex128]) -> NDArray[np.complex128]:
+        s = np.asarray(s, dtype=complex)
+        value = self.gain * s ** (-self.integrators) * np.ones_like(s)
+        for z in self.zeros:
+            value = value * (1 - s / z)
+        for p in self.poles:
+            value = value / (1 - s / p)
+        return value
+
+
+def _roots(coefficients: NDArray[Any]) -> tuple[float, int, NDArray[np.complex128]]:
+    """(lowest non-zero coefficient, roots at 0, the other roots) of a polynomial."""
+    c = np.trim_zeros(np.asarray(coefficients, dtype=float), "f")
+    if not len(c):
+        raise ModelError("the compensator has a zero numerator or denominator")
+    trimmed = np.trim_zeros(c, "b")
+    return float(trimmed[-1]), len(c) - len(trimmed), np.roots(trimmed).astype(complex)
+
+
+def _sorted_roots(roots: list[NDArray[np.complex128]],
+                  rtol: float = 1e-4) -> NDArray[np.complex128]:
+    """The roots sorted by |r| then Im r; a repeated root, which np.roots returns split
+    by about eps^(1/k), is put back together (roots within ``rtol`` of each other take
+    their mean, real when the mean is real within ``rtol``)."""
+    r = np.concatenate(roots) if roots else np.zeros(0, dtype=complex)
+    r = r[np.lexsort((r.imag, np.abs(r)))]
+    out = r.copy()
+    done = np.zeros(len(r), dtype=bool)
+    for i in range(len(r)):
+        if done[i]:
+            continue
+        near = ~done & (np.abs(r - r[i]) <= rtol * max(abs(r[i]), 1e-300))
+        mean = complex(np.mean(r[near]))
+        if abs(mean.imag) <= rtol * abs(mean):
+            mean = complex(mean.real, 0.0)
+        out[near] = mean
+        done |= near
+    # real coefficients: each pair as its upper member and that member's exact conjugate
+    upper = out[out.imag > 0]
+    out = np.concatenate((out[out.imag == 0], upper, np.conj(upper)))
+    return out[np.lexsort((out.imag, np.abs(out)))]
+
+
+def factor_compensator(compensator: Rational | Factors) -> FactoredCompensator:
+    """The gain, integrators, zeros and poles of C(s) (:class:`FactoredCompensator`).
+
+    Each factor's numerator and denominator are factored on their own (the low-order
+    factors a designed compensator is kept as), so no high-degree polynomial is formed.
+    Roots at s = 0 are counted exactly, from the polynomials' trailing zero coefficients.
+    """
+    gain, integrators = 1.0, 0
+    zeros: list[NDArray[np.complex128]] = []
+    poles: list[NDArray[np.complex128]] = []
+    for f in _as_factors(compensator):
+        a, nz, z = _roots(f.num)
+        b, np0, p = _roots(f.den)
+        # c_n Π(s - r) = c_0 Π(1 - s/r), c_0 the lowest non-zero coefficient
+        gain *= a / b
+        integrators += np0 - nz
+        zeros.append(z)
+        poles.append(p)
+    return FactoredCompensator(float(gain), integrators, _sorted_roots(zeros),
+                               _sorted_roots(poles))
+
+
+_SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def _hertz(omega: float, digits: int) -> str:
+    """2π·f with f in Hz, by the one number formatter (SI prefix, significant digits)."""
+    return f"2π·{format_number(omega / (2 * math.pi), digits, 'Hz')}"
+
+
+def _terms(roots: NDArray[np.complex128], digits: int) -> list[str]:
+    """The Bode-form factor of each real root and each complex pair, repeats as powers."""
+    terms: list[str] = []
+    for r in roots:
+        if r.imag < 0:
+            continue  # the pair is written once, from its upper member
+        w = abs(r)
+        if r.imag == 0:
+            sign = "+" if r.real < 0 else "-"
+            terms.append(f"(1 {sign} s/({_hertz(w, digits)}))")
+        else:
+            zeta = -r.real / w
+            terms.append(f"(1 + 2·{format_number(zeta, 3)}·s/({_hertz(w, digits)}) + "
+                         f"(s/({_hertz(w, digits)}))²)")
+    counts: dict[str, int] = {}
+    for term in terms:
+        counts[term] = counts.get(term, 0) + 1
+    return [t if k == 1 else f"{t}{str(k).translate(_SUPERSCRIPTS)}" for t, k in counts.items()]
+
+
+def format_compensator(compensator: FactoredCompensator | Rational | Factors,
+                       digits: int = 4, name: str = "C(s)") -> str:
+    """C(s) written as a readable product, e.g.
+    ``C(s) = 2.3 · (1 + s/(2π·40 Hz)) / (s · (1 + s/(2π·300 Hz)))``.
+
+    Zeros and poles are shown as frequencies in Hz (ω = 2π f); a complex pair as
+    (1 + 2ζ·s/ω + (s/ω)²); integrators as powers of s in the denominator.
+    """
+    fc = (compensator if isinstance(compensator, FactoredCompensator)
+          else factor_compensator(compensator))
+    top = _terms(fc.zeros, digits)
+    bottom = _terms(fc.poles, digits)
+    m = fc.integrators
+    power = "" if abs(m) == 1 else str(abs(m)).translate(_SUPERSCRIPTS)
+    if m > 0:
+        bottom.insert(0, f"s{power}")
+    elif m < 0:
+        top.insert(0, f"s{power}")
+    text = f"{name} = {format_number(fc.gain, digits)}"
+    if top:
+        text += " · " + " · ".join(top)
+    if bottom:
+        text += " / " + (bottom[0] if len(bottom) == 1 else "(" + " · ".join(bottom) + ")")
+    return text

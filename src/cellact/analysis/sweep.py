@@ -70,6 +70,9 @@ def parse_axis(design: Design, spec: str) -> Axis:
     if not m:
         raise DesignError(f"--vary {key}={rng}: expected START..STOP:N[:log], e.g. "
                           "0.05 mm..0.2 mm:50")
+    if len(m.group("n")) > 12:
+        raise DesignError(f"--vary {key}: {m.group('n')[:12]}... points; expected a count "
+                          "of at most 12 digits")
     n = int(m.group("n"))
     if n < 2:
         raise DesignError(f"--vary {key}: {n} points; expected at least 2")
@@ -147,7 +150,7 @@ def sweep(design: Design, axes: Sequence[Axis], modes: int = 4, voltage: float |
           output: str | Path | None = None, workers: int | None = None,
           scheduler: str | None = None, overwrite: bool = False,
           progress: Callable[[int, int], None] | None = None,
-          chunk_size: int | None = None) -> Any:
+          chunk_size: int | None = None, memory_limit: float = MAX_MEMORY_RESULT) -> Any:
     """Natural frequencies and static figures over the grid of ``axes`` (one to four).
 
     Parameters
@@ -187,7 +190,8 @@ def sweep(design: Design, axes: Sequence[Axis], modes: int = 4, voltage: float |
         raise DesignError("--vary: each key may be varied once")
     if modes < 1:
         raise DesignError(f"--modes {modes}: expected at least 1")
-    check_run(math.prod(len(a.values) for a in axes), modes, output, workers, scheduler)
+    check_run(math.prod(len(a.values) for a in axes), modes, output, workers, scheduler,
+              memory_limit)
     dims = [a.key for a in axes]
     plan = ChunkPlan(tuple(len(a.values) for a in axes), chunk_size or DEFAULT_TARGET)
     coords = {a.key: (a.key, a.values, {"units": a.unit, "display_units": a.display})
@@ -202,10 +206,11 @@ def sweep(design: Design, axes: Sequence[Axis], modes: int = 4, voltage: float |
 
 
 def check_run(points: int, modes: int, output: str | Path | None, workers: int | None,
-              scheduler: str | None) -> None:
+              scheduler: str | None, memory_limit: float = MAX_MEMORY_RESULT) -> None:
     """Refuse, before any work, a run that cannot be done as asked: too many designs or
-    modes, a result too large for memory without ``.zarr``, both backends, too many
-    workers for this machine, or a scheduler address that is not one."""
+    modes, a result larger than ``memory_limit`` bytes held in memory without ``.zarr``,
+    both backends, too many workers for this machine, or a scheduler address that is not
+    one."""
     if not 1 <= modes <= MAX_MODES:
         raise DesignError(f"--modes {modes}: expected from 1 to {MAX_MODES}")
     if points > MAX_POINTS:
@@ -214,10 +219,10 @@ def check_run(points: int, modes: int, output: str | Path | None, workers: int |
                           "use fewer points")
     size = points * (modes + len(OUTPUTS)) * 8
     zarr = output is not None and Path(output).suffix.lower() == ".zarr"
-    if not zarr and size > MAX_MEMORY_RESULT:
-        raise DesignError(f"{points:,} designs make a result of {size / 2**30:,.1f} GiB, more "
-                          f"than the {MAX_MEMORY_RESULT / 2**30:.0f} GiB held in memory; write "
-                          "it chunk by chunk with -o out.zarr")
+    if not zarr and size > memory_limit:
+        raise DesignError(f"{points:,} designs make a result of {size / 2**30:,.3g} GiB, more "
+                          f"than the {memory_limit / 2**30:.3g} GiB held in memory; write it "
+                          "chunk by chunk with -o out.zarr, or raise --max-memory")
     if workers is not None and scheduler is not None:
         raise DesignError("give either --workers or --scheduler, not both")
     cores = os.cpu_count() or 1

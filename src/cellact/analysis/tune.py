@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,20 +22,27 @@ from cellact.design.chain import Design
 from cellact.design.paths import field_at, with_values
 from cellact.dynamics.formulations import linearize
 from cellact.errors import DesignError, ModelError
+from cellact.statics.lumped import value_in_use
 from cellact.statics.performance import analyze_statics
-from cellact.units import parse_quantity
+from cellact.units import parse_number, parse_quantity
 
-__all__ = ["Target", "TuneResult", "parse_target", "tune"]
+__all__ = ["Target", "TuneResult", "parse_target", "tune", "match_frequencies"]
 
-_TARGET = re.compile(r"^\s*mode\s*(\d+)\s*=\s*(.+)$")
+_TARGET = re.compile(r"^\s*(mode|zero)\s*(\d+)\s*=\s*(.+)$")
 
 
 @dataclass(frozen=True)
 class Target:
-    """Mode ``mode`` (1 = lowest) at ``frequency_hz``."""
+    """Mode ``mode`` (1 = lowest) at ``frequency_hz``; with ``kind="zero"``, the ``mode``-th
+    zero of the output's response to the voltage (an antiresonance)."""
 
     mode: int
     frequency_hz: float
+    kind: str = "mode"
+
+    @property
+    def label(self) -> str:
+        return f"{self.kind}{self.mode}"
 
 
 @dataclass(frozen=True)
@@ -57,26 +65,36 @@ class TuneResult:
 
 
 def parse_target(text: str) -> Target:
-    """``mode1=30 Hz`` (or ``mode2 = 200``, Hz assumed)."""
+    """``mode1=30 Hz``, ``zero1=80 Hz`` (or ``mode2 = 200``, Hz assumed)."""
     m = _TARGET.match(text)
     if not m:
-        raise DesignError(f"--target {text!r}: expected modeK=FREQUENCY, e.g. \"mode1=30 Hz\"")
-    raw = m.group(2).strip()
+        raise DesignError(f"--target {text!r}: expected modeK=FREQUENCY or zeroK=FREQUENCY, "
+                          "e.g. \"mode1=30 Hz\"")
+    raw = m.group(3).strip()
     try:
-        value = float(raw)
-    except ValueError:
+        value = parse_number(raw, f"--target {text}")  # a bare number is in Hz
+    except DesignError:
         value = parse_quantity(raw, "frequency", f"--target {text}")
-    mode = int(m.group(1))
-    if mode < 1 or value <= 0:
-        raise DesignError(f"--target {text!r}: expected a mode from 1 and a positive frequency")
-    return Target(mode, value)
+    mode = int(m.group(2))
+    if mode < 1 or not value > 0 or not np.isfinite(value):
+        raise DesignError(f"--target {text!r}: expected a mode from 1 and a positive, finite "
+                          "frequency")
+    return Target(mode, value, m.group(1))
 
 
-def _frequencies(design: Design, formulation: str, count: int) -> NDArray[np.float64]:
+def _frequencies(design: Design, formulation: str, targets: Sequence[Target]
+                 ) -> NDArray[np.float64]:
+    """The design's frequency of each target, Hz (NaN for a zero the model does not have)."""
     model = linearize(design, formulation)
-    if count > model.ndof:
-        raise ModelError(f"mode{count}: the design has only {model.ndof} modes")
-    return analyze_modes(model, lowest=count).natural_frequencies_hz
+    modes = max((t.mode for t in targets if t.kind == "mode"), default=0)
+    if modes > model.ndof:
+        raise ModelError(f"mode{modes}: the design has only {model.ndof} modes")
+    result = analyze_modes(model, lowest=min(max(t.mode for t in targets), model.ndof))
+    out = []
+    for t in targets:
+        values = result.natural_frequencies_hz if t.kind == "mode" else result.zeros_hz
+        out.append(values[t.mode - 1] if t.mode <= len(values) else np.nan)
+    return np.array(out, dtype=float)
 
 
 def _limits(design: Design) -> list[str]:
@@ -107,7 +125,8 @@ def tune(design: Design, targets: Sequence[Target], free: Sequence[str],
             raise DesignError(f"--bounds {key}: not one of the --free values")
     x0, lo, hi = [], [], []
     for key in free:
-        value, spec = field_at(design, key)
+        _, spec = field_at(design, key)
+        value = value_in_use(design, key)
         if spec.role not in ("quantity", "number") or value is None or value <= 0:
             raise DesignError(f"--free {key}: expected a positive numeric design value")
         b = bounds.get(key, (value / 10, value * 10))
@@ -116,28 +135,18 @@ def tune(design: Design, targets: Sequence[Target], free: Sequence[str],
         x0.append(float(value))
         lo.append(b[0])
         hi.append(b[1])
-    count = max(t.mode for t in targets)
     goal = np.array([t.frequency_hz for t in targets])
-    index = np.array([t.mode - 1 for t in targets])
+    sol = match_frequencies(design, targets, free, x0, lo, hi, formulation, limits=True)
 
     def build(logx: NDArray[np.float64]) -> Design:
         return with_values(design, dict(zip(free, np.exp(logx), strict=True)))
 
-    def residuals(logx: NDArray[np.float64]) -> NDArray[np.float64]:
-        d = build(logx)
-        f = _frequencies(d, formulation, count)[index]
-        penalty = 10.0 * len(_limits(d))
-        return np.concatenate((f / goal - 1, [penalty]))
-
-    start = np.log(np.clip(x0, lo, hi))
-    sol = least_squares(residuals, start, bounds=(np.log(lo), np.log(hi)), x_scale=1.0,
-                        diff_step=1e-6, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
     tuned = build(sol.x)
-    achieved = _frequencies(tuned, formulation, count)[index]
-    if np.max(np.abs(achieved / goal - 1)) > tolerance:
-        best = ", ".join(f"mode{t.mode} = {f:.4g} Hz" for t, f in zip(targets, achieved,
-                                                                      strict=True))
-        want = ", ".join(f"mode{t.mode} = {t.frequency_hz:.4g} Hz" for t in targets)
+    achieved = _frequencies(tuned, formulation, targets)
+    if not np.all(np.abs(achieved / goal - 1) <= tolerance):  # NaN: a zero not reached
+        best = ", ".join(f"{t.label} = {f:.4g} Hz" for t, f in zip(targets, achieved,
+                                                                   strict=True))
+        want = ", ".join(f"{t.label} = {t.frequency_hz:.4g} Hz" for t in targets)
         raise ModelError(f"cannot reach {want} by varying {', '.join(free)} within their "
                          f"bounds; the closest is {best}")
     broken = _limits(tuned)
@@ -148,9 +157,9 @@ def tune(design: Design, targets: Sequence[Target], free: Sequence[str],
     for j in range(len(free)):
         step = 1e-4 * values[j]
         up = _frequencies(with_values(tuned, {free[j]: values[j] + step}), formulation,
-                          count)[index]
+                          targets)
         down = _frequencies(with_values(tuned, {free[j]: values[j] - step}), formulation,
-                            count)[index]
+                            targets)
         sens.append((up - down) / (2 * step))
     sensitivity = tuple(tuple(float(s[i]) for s in sens) for i in range(len(targets)))
     return TuneResult(
@@ -161,3 +170,26 @@ def tune(design: Design, targets: Sequence[Target], free: Sequence[str],
     )
 
 
+
+
+def match_frequencies(design: Design, targets: Sequence[Target], free: Sequence[str],
+                      start: Sequence[float], lower: Sequence[float], upper: Sequence[float],
+                      formulation: str = "derived", limits: bool = True) -> Any:
+    """The inverse eigenproblem: ``free`` values (SI) whose modes and zeros are ``targets``.
+
+    Least squares on the relative frequency errors in the logarithm of each value, from
+    ``start`` within ``lower``..``upper``; with ``limits``, a penalty keeps the design out of
+    yield, flat and square. Returns scipy's ``OptimizeResult`` (``x`` the logarithms); a
+    target the model lacks (a zero it does not have) counts as a unit error.
+    """
+    goal = np.array([t.frequency_hz for t in targets])
+
+    def residuals(logx: NDArray[np.float64]) -> NDArray[np.float64]:
+        d = with_values(design, dict(zip(free, np.exp(logx), strict=True)))
+        r = np.nan_to_num(_frequencies(d, formulation, targets) / goal - 1, nan=1.0)
+        penalty = 10.0 * len(_limits(d)) if limits else 0.0
+        return np.concatenate((r, [penalty]))
+
+    x0 = np.log(np.clip(start, lower, upper))
+    return least_squares(residuals, x0, bounds=(np.log(lower), np.log(upper)), x_scale=1.0,
+                         diff_step=1e-6, xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)

@@ -3,7 +3,8 @@
 - :mod:`~cellact.backends.plan`: :class:`ChunkPlan`, chunk boundaries from the grid alone;
 - :mod:`~cellact.backends.schema`: :class:`Schema`, the layout of a result;
 - :mod:`~cellact.backends.store`: sinks (memory / NetCDF / Zarr), writing by region;
-- :mod:`~cellact.backends.run`: :func:`map_chunks`, in-process or on Dask.
+- :mod:`~cellact.backends.run`: :func:`map_chunks`, in-process or on Dask;
+- :mod:`~cellact.backends.synthetic`: a chunk function of known output, for tests and timings.
 
 Importing this package is cheap: Dask, distributed, xarray and zarr are imported where used.
 """
@@ -20,6 +21,8 @@ from cellact.backends.store import (
 )
 
 __all__ = [
+    # the modules (``synthetic``: a chunk function of known output, for tests and timings)
+    "plan", "schema", "store", "run", "synthetic",
     "ChunkPlan",
     "DEFAULT_TARGET",
     "MemorySink",

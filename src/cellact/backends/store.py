@@ -288,16 +288,10 @@ class ZarrSink:
 
         assert self._tmp is not None, "open() first"
         self._check_target()  # again: something may have appeared meanwhile
-        old = None
-        if os.path.lexists(self.path):  # an earlier cellact result, overwrite=True
-            old = _sibling(self.path, "old")
-            os.replace(self.path, old)
-        try:
-            os.replace(self._tmp, self.path)
-        except BaseException:
-            if old is not None:
-                os.replace(old, self.path)
-            raise
+        from cellact.outputs import replace_with_backup
+
+        # an earlier cellact result (overwrite=True) is kept aside until the new one is in
+        old = replace_with_backup(self._tmp, self.path, _sibling(self.path, "old"))
         self._tmp = None
         if old is not None:  # the earlier result (or a link to it), now replaced
             old.unlink() if old.is_symlink() else shutil.rmtree(old)

@@ -12,10 +12,15 @@ from typing import Annotated
 import typer
 
 from cellact.cli.common import (
+    MaxMemoryOpt,
+    MaxTimeOpt,
+    check_budget,
+    check_voltage,
     err,
     out,
     print_json,
     print_table,
+    quantity,
     read_design,
     user_errors,
     warn,
@@ -88,29 +93,19 @@ def statics(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
             ) -> None:
     """Stroke, blocked force, stiffness, stress and energy density through the layers."""
     from cellact.report.jsonify import statics_json
-    from cellact.report.tables import paper_statics_table, statics_tables
+    from cellact.report.tables import paper_statics_tables, statics_tables
     from cellact.statics.performance import analyze_statics
-    from cellact.units import parse_quantity
 
     design = read_design(file, set_)
-    volts = None if voltage is None else _voltage(parse_quantity(voltage, "voltage", "--voltage"),
-                                                 design.stack.max_voltage)
+    volts = None if voltage is None else check_voltage(
+        design, quantity(voltage, "voltage", "--voltage"), "--voltage")
     result = analyze_statics(design, volts)
     if json:
         print_json(statics_json(result))
     else:
-        for table in [*statics_tables(result), paper_statics_table(design, result)]:
+        for table in [*statics_tables(result), *paper_statics_tables(design, result)]:
             print_table(table)
     warn(result.warnings)
-
-
-def _voltage(volts: float, v_max: float) -> float:
-    from cellact.errors import DesignError
-
-    if not 0 <= volts <= v_max:
-        raise DesignError(f"--voltage = {volts:g} V: expected a voltage from 0 V to the stack's "
-                          f"maximum of {v_max:g} V")
-    return volts
 
 
 @app.command()
@@ -126,17 +121,35 @@ def report(file: FileArg = None, set_: SetOpt = None,
            input: Annotated[str | None, typer.Option(help="Input column of --data.")] = None,
            data_output: Annotated[str | None, typer.Option(
                "--data-output", help="Output column of --data.")] = None,
+           force: Annotated[bool, typer.Option(
+               "--force", help="Write over an earlier report in the folder that was changed "
+                               "since (its own files only: a file cellact did not write is "
+                               "never replaced or deleted).")] = False,
+           max_memory: MaxMemoryOpt = "2 GiB", max_time: MaxTimeOpt = "1 h",
            ) -> None:
-    """Write the HTML report, its figures (PNG and SVG) and summary.json."""
+    """Write the HTML report, its figures (PNG and SVG) and summary.json.
+
+    An existing folder is replaced only when it holds an earlier report, unchanged (its
+    marker file .cellact-report.json lists what cellact wrote there)."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from cellact.analysis.budget import report as estimate
     from cellact.measure.readers import Columns
     from cellact.report.builder import MeasuredData, write_report
 
     design = read_design(file, set_)
+    check_budget(estimate(2 * design.chain.units + (0 if design.load is None else 2)),
+                 max_memory, max_time)
     measured = None if data is None else MeasuredData(
         data, Columns(time, input, data_output), tuple(p for p in fit.split(",") if p.strip()))
-    source = None if file is None or not Path(file).exists() else Path(file)
+    import shlex
+    import sys
+
+    from cellact import designs
+
+    # the file as read, embedded in the report: a path, a built-in design's name, or none
+    source = (designs.path(designs.DEFAULT) if file is None else Path(file)
+              if Path(file).exists() else designs.path(file) if file in designs.names() else None)
     with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
                   console=err, transient=True) as progress:
         task = progress.add_task("report", total=None)
@@ -144,7 +157,8 @@ def report(file: FileArg = None, set_: SetOpt = None,
         def step(name: str, done: int, total: int) -> None:
             progress.update(task, description=f"report: {name}", completed=done, total=total)
 
-        written = write_report(design, output, source=source, data=measured, progress=step)
+        written = write_report(design, output, source=source, data=measured, progress=step,
+                               command=shlex.join(["cellact", *sys.argv[1:]]), force=force)
     out.print(f"report written to {written / 'index.html'}")
 
 

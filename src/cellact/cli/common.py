@@ -1,4 +1,5 @@
-"""What every command shares: reading a design with overrides, printing, and user errors.
+"""What every command shares: reading a design with overrides, options with units, voltage
+limits, resource limits, output options, printing, and user errors.
 
 The library is imported inside the functions, when a command runs: typer needs only the
 commands' signatures to register them, and ``cellact --help`` should not pay for the units
@@ -9,23 +10,41 @@ from __future__ import annotations
 
 import functools
 import json
+import re
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
 from rich.table import Table as RichTable
 
-from cellact.errors import CellactError
+from cellact.errors import CellactError, DesignError
 
 if TYPE_CHECKING:
+    from cellact.analysis.budget import Estimate
     from cellact.design.chain import Design
     from cellact.report.tables import Table
 
-__all__ = ["out", "err", "user_errors", "read_design", "print_table", "print_json", "warn",
-           "parse_bounds", "check_new_design_file"]
+__all__ = ["out", "err", "user_errors", "read_design", "design_default", "design_inputs",
+           "print_table", "print_json", "warn", "parse_bounds", "quantity", "check_voltage",
+           "check_drive", "voltage_limits", "memory_limit", "check_budget", "ForceOpt",
+           "MaxMemoryOpt", "MaxTimeOpt"]
+
+ForceOpt = Annotated[bool, typer.Option(
+    "--force", help="Replace existing output files (a folder or a .zarr only when cellact "
+                    "wrote it; a file cellact did not write inside a folder never).")]
+MaxMemoryOpt = Annotated[str, typer.Option(
+    "--max-memory", metavar="SIZE",
+    help='Refuse runs estimated to need more memory than this, e.g. "8 GiB".')]
+#: The default of ``--max-memory``.
+MAX_MEMORY_DEFAULT = "2 GiB"
+MaxTimeOpt = Annotated[str, typer.Option(
+    "--max-time", metavar="TIME",
+    help='Refuse runs estimated to take longer than this, e.g. "3 h".')]
+#: The default of ``--max-time``.
+MAX_TIME_DEFAULT = "1 h"
 
 out = Console(highlight=False, soft_wrap=True)
 err = Console(stderr=True, highlight=False, soft_wrap=True)
@@ -47,21 +66,62 @@ def user_errors(func: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-def read_design(file: str | None, overrides: list[str] | None) -> Design:
-    """The design in ``file`` (a path, or the name of a built-in design), or the default.
+def read_design(file: str | None, overrides: list[str] | None,
+                default: str | None = None) -> Design:
+    """The design in ``file`` (a path, or the name of a built-in design), or ``default``
+    (a built-in design's name; :data:`cellact.designs.DEFAULT` when None).
 
     A name that is not a file but is a built-in design's name (``three_layer``)
-    loads that design.
+    loads that design. Short names in ``--set`` (``k_x=12 N/mm``) are resolved as in every
+    command (:func:`cellact.design.paths.resolve_key`).
     """
     from cellact import designs
     from cellact.design.file import load_design
 
-    sets = list(overrides or [])
-    if file is None:
-        return designs.load(designs.DEFAULT, sets)
-    if not Path(file).exists() and file in designs.names():
-        return designs.load(file, sets)
-    return load_design(file, sets)
+    def load(sets: list[str]) -> Design:
+        if file is None:
+            return designs.load(default or designs.DEFAULT, sets)
+        if not _exists(file) and file in designs.names():
+            return designs.load(file, sets)
+        return load_design(file, sets)
+
+    return load(_resolve_sets(load, list(overrides or [])))
+
+
+def _resolve_sets(load: Callable[[list[str]], Design], sets: list[str]) -> list[str]:
+    """``--set`` items with short names replaced by their key paths."""
+    from cellact.design.paths import ALIASES, LAYER_SHORT_NAMES, resolve_key
+
+    short = set(LAYER_SHORT_NAMES) | set(ALIASES)
+    if not any(item.partition("=")[0].strip() in short for item in sets):
+        return sets
+    base = load([])
+    out = []
+    for item in sets:
+        key, sep, value = item.partition("=")
+        if key.strip() in short and sep:
+            item = f"{resolve_key(base, key, '--set')}={value}"
+        out.append(item)
+    return out
+
+
+def design_default(keys: Sequence[str]) -> str | None:
+    """The built-in design a command without a FILE uses for these keys: the flapping wing
+    when a key is the load's, else the default design (None)."""
+    return "flapping_wing" if any(k.strip().startswith("load.") for k in keys) else None
+
+
+def _exists(path: str | Path) -> bool:
+    """Whether ``path`` exists; False for a name the system cannot look up (too long)."""
+    try:
+        return Path(path).exists()
+    except (OSError, ValueError):
+        return False
+
+
+def design_inputs(file: str | None) -> list[Path]:
+    """The input files a design argument names (none for a built-in design's name)."""
+    return [] if file is None or not _exists(file) else [Path(file)]
 
 
 def parse_bounds(design: Design, items: list[str],
@@ -69,10 +129,10 @@ def parse_bounds(design: Design, items: list[str],
                  ) -> dict[str, tuple[float, float]]:
     """``NAME=LOW..HIGH`` options, in the units of the named design value, to SI.
 
-    ``resolve`` turns a name into a key path (default: the name is the key path).
+    ``resolve`` turns a name into a key path (default:
+    :func:`cellact.design.paths.resolve_key`, short names included).
     """
-    from cellact.design.paths import field_at
-    from cellact.errors import DesignError
+    from cellact.design.paths import field_at, resolve_key
     from cellact.units import parse_number, parse_quantity
 
     out = {}
@@ -81,27 +141,99 @@ def parse_bounds(design: Design, items: list[str],
         lo, dots, hi = rng.strip().strip('"').partition("..")
         if not sep or not dots:
             raise DesignError(f"--bounds {item!r}: expected NAME=LOW..HIGH")
-        key = resolve(design, name) if resolve else name.strip()
+        key = resolve(design, name) if resolve else resolve_key(design, name, "--bounds")
         _, spec = field_at(design, key)
         if spec.kind is None:
             out[key] = (parse_number(lo, f"--bounds {name}"), parse_number(hi, f"--bounds {name}"))
         else:
             out[key] = (parse_quantity(lo, spec.kind, f"--bounds {name}"),
                         parse_quantity(hi, spec.kind, f"--bounds {name}"))
+        if not out[key][0] < out[key][1]:
+            raise DesignError(f"--bounds {name.strip()}={rng.strip()}: expected LOW below HIGH")
     return out
 
 
-def check_new_design_file(path: Path | None) -> None:
-    """An output design file must be a new ``.toml``: cellact never overwrites a file."""
-    from cellact.errors import DesignError
+def quantity(raw: str, kind: str, option: str) -> float:
+    """An option's value with its unit, in SI: ``--voltage "100 V"``.
 
-    if path is None:
-        return
-    if path.suffix.lower() != ".toml":
-        raise DesignError(f"-o {path}: expected a .toml file name")
-    if path.exists():
-        raise DesignError(f"-o {path}: exists already; cellact never overwrites a file, so "
-                          "choose a new name")
+    A bare number (``--voltage 100``) is refused, the same way for every option and every
+    design-file value (:func:`cellact.units.parse_quantity`).
+    """
+    from cellact.units import parse_quantity
+
+    return parse_quantity(raw, kind, option)
+
+
+def voltage_limits(design: Design) -> tuple[float, float, str]:
+    """The stack's lowest and highest voltage and how the lowest is known.
+
+    The highest is ``stack.max_voltage``. The lowest is the stack's minimum when the design
+    gives one (``stack.min_voltage``), otherwise 0 V for a DC level and -V_max for a drive
+    signal's excursions (see :func:`check_voltage`, :func:`check_drive`).
+    """
+    low = getattr(design.stack, "min_voltage", None)
+    return (float("nan") if low is None else float(low), float(design.stack.max_voltage),
+            "the stack's minimum" if low is not None else "")
+
+
+def check_voltage(design: Design, volts: float, option: str) -> float:
+    """A DC voltage (an operating point: ``statics --voltage``, ``--bias``), checked against
+    the stack's limits: from its minimum (0 V when the design gives none) to its maximum."""
+    low, high, _ = voltage_limits(design)
+    low = 0.0 if low != low else low  # NaN: no minimum given
+    if not low <= volts <= high:
+        raise DesignError(f"{option} = {volts:g} V: expected a voltage from {low:g} V to the "
+                          f"stack's maximum of {high:g} V")
+    return volts
+
+
+def check_drive(design: Design, lowest: float, highest: float, what: str) -> None:
+    """A drive signal's range (``simulate``'s, a resonant drive's), checked against the
+    stack's limits: at most its maximum, at least its minimum (when the design gives none,
+    -V_max: a drive may swing below 0 V about a bias, by no more than the rating)."""
+    low, high, _ = voltage_limits(design)
+    floor = -high if low != low else low
+    if highest > high or lowest < floor:
+        bad = highest if highest > high else lowest
+        raise DesignError(f"{what}: reaches {bad:.4g} V; expected a drive from {floor:g} V to "
+                          f"the stack's maximum of {high:g} V")
+
+
+_MEMORY = re.compile(r"^\s*(?P<n>[0-9]+(?:\.[0-9]*)?(?:[eE][+-]?[0-9]{1,3})?)\s*"
+                     r"(?P<unit>[KMGT]i?B|[kKMGT]B|B)\s*$")
+_MEMORY_UNITS = {"B": 1, "kB": 10**3, "KB": 10**3, "MB": 10**6, "GB": 10**9, "TB": 10**12,
+                 "KiB": 2**10, "MiB": 2**20, "GiB": 2**30, "TiB": 2**40}
+
+
+def memory_limit(text: str) -> float:
+    """``--max-memory "8 GiB"`` in bytes (B, kB, MB, GB, TB, KiB, MiB, GiB, TiB)."""
+    m = _MEMORY.match(text) if len(text) <= 40 else None
+    if not m or m.group("unit") not in _MEMORY_UNITS:
+        raise DesignError(f"--max-memory = {text[:40]!r}: expected a size with its unit, "
+                          'e.g. "8 GiB"')
+    value = float(m.group("n")) * _MEMORY_UNITS[m.group("unit")]
+    if not value > 0:
+        raise DesignError(f"--max-memory = {text}: expected more than zero")
+    return value
+
+
+def check_budget(estimate: Estimate, limit: str, time_limit: str = MAX_TIME_DEFAULT) -> None:
+    """Refuse, before any work, a run estimated to need more memory than ``--max-memory``
+    or more time than ``--max-time``."""
+    from cellact.analysis.budget import shown_bytes, shown_seconds
+
+    allowed = memory_limit(limit)
+    if estimate.memory > allowed:
+        raise DesignError(f"would need ~{shown_bytes(estimate.memory)} (and about "
+                          f"{shown_seconds(estimate.seconds)}) for {estimate.what}; the limit "
+                          f"is {shown_bytes(allowed)}; raise it with --max-memory")
+    seconds = quantity(time_limit, "time", "--max-time")
+    if not seconds > 0:
+        raise DesignError(f"--max-time {time_limit}: expected more than zero")
+    if estimate.seconds > seconds:
+        raise DesignError(f"would take about {shown_seconds(estimate.seconds)} (and "
+                          f"~{shown_bytes(estimate.memory)}) for {estimate.what}; the limit "
+                          f"is {shown_seconds(seconds)}; raise it with --max-time")
 
 
 def warn(messages: tuple[str, ...] | list[str]) -> None:
@@ -111,14 +243,29 @@ def warn(messages: tuple[str, ...] | list[str]) -> None:
 
 
 def print_table(table: Table) -> None:
-    """Print a :class:`cellact.report.tables.Table` with rich."""
-    rich = RichTable(title=table.title, title_justify="left", caption=table.note or None,
-                     caption_justify="left")
+    """Print a :class:`cellact.report.tables.Table` with rich.
+
+    On a terminal the table fits its width; in a pipe or a file it is printed as wide as
+    its content (rich would otherwise wrap and cut it at 80 columns), so that every key and
+    value is whole for the program that reads it.
+    """
+    terminal = out.is_terminal
+    rich = RichTable(title=table.title, title_justify="left",
+                     caption=(table.note or None) if terminal else None, caption_justify="left")
     for column in table.columns:
-        rich.add_column(column)
+        rich.add_column(column, no_wrap=not terminal)
     for row in table.rows:
         rich.add_row(*row)
-    out.print(rich)
+    if terminal:
+        out.print(rich)
+        return
+    wide = Console(highlight=False, width=100_000, no_color=True, force_terminal=False)
+    with wide.capture() as capture:
+        wide.print(rich)
+    lines = [line.rstrip() for line in capture.get().splitlines()]
+    if table.note:
+        lines.append(table.note)  # whole, on its own line (a caption wraps at the table)
+    sys.stdout.write("\n".join(lines) + "\n")
 
 
 def print_json(data: Any) -> None:

@@ -9,9 +9,50 @@ from typing import Annotated
 import typer
 
 from cellact.cli.app import FileArg, JsonOpt, SetOpt, app
-from cellact.cli.common import out, print_json, print_table, read_design, user_errors, warn
-from cellact.cli.dynamics import FormulationOpt, _check_figure, _save, option_quantity
+from cellact.cli.common import (
+    ForceOpt,
+    MaxMemoryOpt,
+    MaxTimeOpt,
+    check_budget,
+    check_drive,
+    design_inputs,
+    out,
+    print_json,
+    print_table,
+    quantity,
+    read_design,
+    user_errors,
+    warn,
+)
+from cellact.cli.dynamics import FormulationOpt
 from cellact.errors import DesignError
+
+#: The design ``servo`` and ``resonate`` use without a FILE: the flapping wing, the paper's
+#: servo loop (Sec. V, with its ``[servo]`` table).
+LOOP_DESIGN = "flapping_wing"
+
+
+def _poly(c) -> str:  # noqa: ANN001
+    """Polynomial coefficients (highest power first) as compensator text."""
+    terms: list[tuple[str, str]] = []
+    n = len(c) - 1
+    for i, a in enumerate(c):
+        a, power = float(a), n - i
+        if a == 0:
+            continue
+        mag = f"{abs(a):.15g}"
+        term = mag if power == 0 else f"{mag}*s" if power == 1 else f"{mag}*s^{power}"
+        terms.append(("-" if a < 0 else "+", term))
+    if not terms:
+        return "(0)"
+    first = ("-" if terms[0][0] == "-" else "") + terms[0][1]
+    return "(" + first + "".join(f" {sign} {t}" for sign, t in terms[1:]) + ")"
+
+
+def compensator_text(factors) -> str:  # noqa: ANN001
+    """Designed factors of C(s) as the text of a design file's ``[servo] compensator``
+    (the grammar of :mod:`cellact.design.compensator`, 15 significant digits)."""
+    return " * ".join(f"{_poly(f.num)}/{_poly(f.den)}" for f in factors)
 
 
 def _default_output(design) -> str:  # noqa: ANN001
@@ -52,62 +93,98 @@ def servo(
     = None,
     loop_figure: Annotated[Path | None, typer.Option(
         help="Write the loop's Bode and Nyquist plots (.png/.svg).")] = None,
+    output_file: Annotated[Path | None, typer.Option(
+        "-o", "--output-file",
+        help="Write the design with this compensator (the designed one with --design) as "
+             "its [servo] table (a .toml file).")] = None,
+    force: ForceOpt = False, max_memory: MaxMemoryOpt = "2 GiB", max_time: MaxTimeOpt = "1 h",
 ) -> None:
     """Loop analysis of a compensator (margins at every crossover, stability, step metrics),
     or its design for a bandwidth and margins; then a closed-loop step on the nonlinear
-    model with the stack's voltage limits."""
+    model with the stack's voltage limits. Without a FILE: the flapping wing's servo loop."""
+    from cellact.outputs import FIGURE_SUFFIXES, Outputs
+
+    with Outputs(design_inputs(file), force) as tx:
+        targets = (tx.file(figure, "--figure", FIGURE_SUFFIXES),
+                   tx.file(loop_figure, "--loop-figure", FIGURE_SUFFIXES),
+                   tx.file(output_file, "-o", (".toml",)))
+        _servo(tx, targets, file, set_, json, compensator, design_, bandwidth, gm, pm, input,
+               output, formulation, step, max_memory)
+
+
+def _servo(tx, targets, file, set_, json, compensator, design_, bandwidth, gm, pm,  # noqa: ANN001, PLR0913
+           input, output, formulation, step, max_memory) -> None:  # noqa: ANN001
+    import dataclasses
+
+    from cellact.analysis.budget import dense_matrices
     from cellact.analysis.closed_loop import servo_step
+    from cellact.analysis.record_checks import flat_stroke
     from cellact.analysis.servo import DEFINITIONS, analyze_loop, design_compensator
     from cellact.design.compensator import PAPER_COMPENSATOR, parse_compensator
+    from cellact.design.file import dumps_design
     from cellact.design.paths import with_values
+    from cellact.design.servo import Servo
     from cellact.dynamics.formulations import linearize
     from cellact.plots.control import servo_figure
     from cellact.report.tables import Table
 
-    design = read_design(file, set_)
+    figure_t, loop_t, design_t = targets
+    design = read_design(file, set_, LOOP_DESIGN)
     if design.servo is not None:
-        compensator = compensator or (None if design_ else design.servo.compensator)
+        if compensator is None and not design_:
+            compensator = design.servo.compensator
         input = design.servo.input if input == "force" else input
         output = output or design.servo.output or None
     out_name = output or _default_output(design)
-    for path in (figure, loop_figure):
-        if path is not None:
-            _check_figure(path)
     bias = design.stack.max_voltage / 2
     if design_:
         if compensator is not None:
             raise DesignError("give either --compensator or --design, not both")
         gm_db = _db(gm)
-        pm_deg = math.degrees(option_quantity(pm, "angle", "--pm", "deg"))
-        bw = option_quantity(bandwidth, "frequency", "--bandwidth", "Hz")
+        pm_deg = math.degrees(quantity(pm, "angle", "--pm"))
+        if not pm_deg > 0:
+            raise DesignError(f"--pm = {pm}: expected a phase margin above 0 deg")
+        bw = quantity(bandwidth, "frequency", "--bandwidth")
         variants = [design]
         if design.load is not None and hasattr(design.load, "wing_mass"):
             m = design.load.wing_mass
             variants += [with_values(design, {"load.wing_mass": m / 2}),
                          with_values(design, {"load.wing_mass": 2 * m})]
         models = [linearize(d, formulation, bias) for d in variants]
+        check_budget(dense_matrices(models[0].ndof, 4 * len(models)), max_memory)
         factors, results = design_compensator(models, bw, gm_db, pm_deg, input, out_name)
         labels = ["nominal", "wing mass halved", "wing mass doubled"][:len(results)]
     else:
-        text = compensator or PAPER_COMPENSATOR
+        text = PAPER_COMPENSATOR if compensator is None else compensator
         factors = [parse_compensator(text)]
-        results = [analyze_loop(linearize(design, formulation, bias if formulation == "derived"
-                                          else 0.0), factors, input, out_name)]
+        model = linearize(design, formulation, bias if formulation == "derived" else 0.0)
+        check_budget(dense_matrices(model.ndof), max_memory)
+        results = [analyze_loop(model, factors, input, out_name)]
         labels = ["nominal"]
-    reference = option_quantity(step, "length", "--step", "mm")
+    reference = quantity(step, "length", "--step")
+    reach = flat_stroke(design) * (design.load.lever if design.load is not None else 1.0)
+    if not 0 < abs(reference) < reach:
+        raise DesignError(f"--step {step}: expected a step of the output between 0 and the "
+                          f"{reach * 1e3:.4g} mm that takes the rhombus from rest to flat")
     run = servo_step(design, factors, reference, _duration(results[0]), input=input,
                      output=out_name) if results[0].stable else None
-    if figure is not None:
-        _save(servo_figure(results[0], run), figure)
-    if loop_figure is not None:
+    if design_t is not None:
+        written = dataclasses.replace(design, servo=Servo(
+            compensator=compensator_text(factors) if design_ else
+            text, input=input, output=out_name))
+        tx.write_text(design_t, dumps_design(written))
+    if figure_t is not None:
+        tx.save_figure(figure_t, servo_figure(results[0], run))
+    if loop_t is not None:
         from cellact.analysis.frequency import log_grid
         from cellact.analysis.servo import loop_response
         from cellact.plots.control import loop_figure as draw_loop
 
         grid = log_grid(0.01, 1000.0, 3000)
         model = linearize(design, formulation, bias if formulation == "derived" else 0.0)
-        _save(draw_loop(grid, loop_response(model, factors, grid, input, out_name), results[0],
-                        f"{out_name}/{input}"), loop_figure)
+        tx.save_figure(loop_t, draw_loop(grid, loop_response(model, factors, grid, input,
+                                                             out_name), results[0],
+                                         f"{out_name}/{input}"))
     if json:
         from cellact.analysis.servo import expand
 
@@ -153,14 +230,20 @@ def servo(
                       f"{run.saturated_fraction:.1%} of the time")
     if run is not None:
         warn(run.warnings)
+    if design_t is not None and not json:
+        out.print(f"written {design_t.path}")
 
 
 def _db(text: str) -> float:
     t = text.strip().lower().removesuffix("db").strip()
     try:
-        return float(t)
+        value = float(t) if len(t) < 40 else math.nan
     except ValueError:
-        raise DesignError(f"--gm {text!r}: expected a gain margin in dB, e.g. \"14 dB\"") from None
+        value = math.nan
+    if not 0 < value < 100:
+        raise DesignError(f"--gm {text[:40]!r}: expected a gain margin in dB above 0 and below "
+                          "100, e.g. \"14 dB\"")
+    return value
 
 
 def _duration(r) -> float:  # noqa: ANN001
@@ -178,26 +261,46 @@ def resonate(
     wing_mass: Annotated[str | None, typer.Option(
         help="Wing mass after half the run (default: doubled).")] = None,
     figure: Annotated[Path | None, typer.Option(help="Write a figure (.png or .svg).")] = None,
+    force: ForceOpt = False, max_memory: MaxMemoryOpt = "2 GiB", max_time: MaxTimeOpt = "1 h",
 ) -> None:
     """Drive the loaded actuator at resonance with a phase-locked loop while the wing mass
-    changes, beside a drive at the fixed starting resonance."""
+    changes, beside a drive at the fixed starting resonance. Without a FILE: the flapping
+    wing."""
+    from cellact.analysis.budget import time_simulation
     from cellact.analysis.closed_loop import resonant_drive
+    from cellact.outputs import FIGURE_SUFFIXES, Outputs
     from cellact.plots.control import resonance_figure
     from cellact.report.tables import Table
 
-    design = read_design(file, set_)
-    if design.load is None or not hasattr(design.load, "wing_mass"):
-        raise DesignError("resonate: the design needs a flapping_wing load (see "
-                          "examples/flapping_wing.toml)")
-    if figure is not None:
-        _check_figure(figure)
-    new_mass = (2 * design.load.wing_mass if wing_mass is None
-                else option_quantity(wing_mass, "mass", "--wing-mass", "g"))
-    rd = resonant_drive(design, option_quantity(duration, "time", "--duration", "s"),
-                        option_quantity(amplitude, "voltage", "--amplitude", "V"), new_mass,
-                        sample_rate=500.0)
-    if figure is not None:
-        _save(resonance_figure(rd), figure)
+    with Outputs(design_inputs(file), force) as tx:
+        figure_t = tx.file(figure, "--figure", FIGURE_SUFFIXES)
+        design = read_design(file, set_, LOOP_DESIGN)
+        if design.load is None or not hasattr(design.load, "wing_mass"):
+            raise DesignError("resonate: the design needs a flapping_wing load (see "
+                              "examples/flapping_wing.toml)")
+        new_mass = (2 * design.load.wing_mass if wing_mass is None
+                    else quantity(wing_mass, "mass", "--wing-mass"))
+        length = quantity(duration, "time", "--duration")
+        level = quantity(amplitude, "voltage", "--amplitude")
+        bias = design.stack.max_voltage / 2
+        check_drive(design, bias - abs(level), bias + abs(level),
+                    f"--amplitude {amplitude} about {bias:g} V")
+        check_budget(time_simulation(length, 500.0, 2 * design.chain.units + 2, 2,
+                                     linear=True, max_frequency=100.0), max_memory, max_time)
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+        from cellact.cli.common import err
+
+        with Progress(TextColumn("resonate"), BarColumn(), TextColumn("{task.description}"),
+                      TimeElapsedColumn(), console=err, transient=True,
+                      disable=not err.is_terminal) as bar:
+            task = bar.add_task("", total=length)
+            rd = resonant_drive(design, length, level, new_mass, sample_rate=500.0,
+                                progress=lambda done, planned: bar.update(
+                                    task, completed=done, total=planned,
+                                    description=f"{done:.0f} s of {planned:.0f} s"))
+        if figure_t is not None:
+            tx.save_figure(figure_t, resonance_figure(rd))
     ratio = rd.amplitude / rd.fixed_amplitude if rd.fixed_amplitude > 0 else math.inf
     if json:
         print_json({"natural_frequency_hz": list(rd.natural_frequency_hz),
@@ -207,7 +310,8 @@ def resonate(
                                                   rd.time.searchsorted(rd.change_time)]),
                                               "end": float(rd.frequency_hz[-1])},
                     "amplitude_m": rd.amplitude, "fixed_frequency_amplitude_m": rd.fixed_amplitude,
-                    "amplification": ratio})
+                    "amplification": ratio, "settled": rd.settled, "duration_s": float(rd.time[-1]),
+                    "linear_model_amplitude_m": rd.linear_amplitude})
     else:
         print_table(Table("Resonant drive (PLL) against a fixed frequency", ("", "value"), (
             ("first mode before / after the change",
@@ -216,4 +320,8 @@ def resonate(
             ("stroke amplitude at the end, PLL", f"{rd.amplitude * 1e3:.4g} mm"),
             ("stroke amplitude at the end, fixed", f"{rd.fixed_amplitude * 1e3:.4g} mm"),
             ("amplification", f"{ratio:.3g}x"),
+            ("steady amplitude, linear model at the final frequency",
+             f"{rd.linear_amplitude * 1e3:.4g} mm"),
+            ("run", f"{rd.time[-1]:.4g} s, " + ("settled (amplitude within 1 %)" if rd.settled
+                                                else "not settled: still changing")),
         )))

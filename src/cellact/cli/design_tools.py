@@ -10,8 +10,12 @@ import typer
 
 from cellact.cli.app import FileArg, JsonOpt, SetOpt, app
 from cellact.cli.common import (
-    check_new_design_file,
+    ForceOpt,
+    MaxMemoryOpt,
+    design_default,
+    design_inputs,
     err,
+    memory_limit,
     out,
     parse_bounds,
     print_json,
@@ -20,7 +24,7 @@ from cellact.cli.common import (
     user_errors,
     warn,
 )
-from cellact.cli.dynamics import FormulationOpt, _check_figure, _save
+from cellact.cli.dynamics import FormulationOpt
 from cellact.errors import DesignError
 
 WorkersOpt = Annotated[int | None, typer.Option(
@@ -29,8 +33,6 @@ SchedulerOpt = Annotated[str | None, typer.Option(
     "--scheduler", metavar="ADDRESS",
     help="Run on the Dask cluster at this scheduler address, e.g. tcp://10.0.0.5:8786 "
          "(a Zarr output must then be on a filesystem the workers share).")]
-ForceOpt = Annotated[bool, typer.Option(
-    "--force", help="Replace an existing output (a .zarr only when cellact wrote it).")]
 ChunkOpt = Annotated[int | None, typer.Option(
     "--chunk-size", min=1, help="Least designs per chunk (default 100000).")]
 
@@ -54,23 +56,19 @@ def _chunk_progress(label: str):  # noqa: ANN202
         yield lambda done, total: progress.update(task, completed=done, total=total)
 
 
-def _check_outputs(output_file: Path | None, figure: Path | None, inputs: list[Path],
-                   force: bool = False) -> None:
-    """Outputs checked before any work (the result file's kind and folder are checked by
-    the library, before it computes): a figure's kind, folder and that it is new (unless
-    ``force``), and that no output is an input."""
-    if figure is not None:
-        _check_figure(figure)
-        if not figure.absolute().parent.is_dir():
-            raise DesignError(f"--figure {figure}: the folder {figure.absolute().parent} does "
-                              "not exist")
-        if figure.exists() and not force:
-            raise DesignError(f"--figure {figure}: exists already; choose a new name (or "
-                              "--force)")
-    for target in (output_file, figure):
-        for source in inputs:
-            if target is not None and source.exists() and target.resolve() == source.resolve():
-                raise DesignError(f"{target}: is an input of this run; it is never overwritten")
+def _resolved(design, items: list[str], option: str) -> list[str]:  # noqa: ANN001
+    """``KEY=...`` options with short names (``k_x``) replaced by their key paths."""
+    from cellact.design.paths import resolve_key
+
+    out = []
+    for item in items:
+        key, sep, rest = item.partition("=")
+        out.append(f"{resolve_key(design, key, option)}={rest}" if sep else item)
+    return out
+
+
+def _keys(items: list[str] | None) -> list[str]:
+    return [item.partition("=")[0] for item in items or []]
 
 
 def _status_rows(summary) -> list[tuple[str, str]]:  # noqa: ANN001
@@ -98,6 +96,7 @@ def sweep(
     figure: Annotated[Path | None, typer.Option(help="Write a figure (.png or .svg).")] = None,
     workers: WorkersOpt = None, scheduler: SchedulerOpt = None, force: ForceOpt = False,
     chunk_size: ChunkOpt = None, json: JsonOpt = False,
+    max_memory: MaxMemoryOpt = "2 GiB",
 ) -> None:
     """Natural frequencies, stroke, blocked force and hinge stress over a grid of values.
 
@@ -105,26 +104,30 @@ def sweep(
     flagged in `status` and counted."""
     from cellact.analysis.sweep import MAX_AXES, parse_axis, summarize
     from cellact.analysis.sweep import sweep as run
+    from cellact.outputs import FIGURE_SUFFIXES, Outputs
     from cellact.report.tables import Table
 
-    design = read_design(file, set_)
-    if not vary or len(vary) > MAX_AXES:
-        raise DesignError(f"sweep: {len(vary or [])} --vary options; expected one to "
-                          f"{MAX_AXES} --vary KEY=START..STOP:N")
-    _check_outputs(output_file, figure, [Path(file)] if file else [], force)
-    axes = [parse_axis(design, v) for v in vary]
-    if figure is not None and len(axes) > 2:
-        raise DesignError(f"--figure: a sweep of {len(axes)} values has no single figure; "
-                          "plot one or two of them (the result file holds all)")
-    with _chunk_progress("sweep") as progress:
-        ds = run(design, axes, modes, output=output_file, workers=workers,
-                 scheduler=scheduler, overwrite=force, progress=progress,
-                 chunk_size=chunk_size)
-    summary = summarize(ds)
-    if figure is not None:
-        from cellact.plots.sweep import sweep_figure
+    with Outputs(design_inputs(file), force) as tx:
+        result_t = tx.store(output_file, "-o")
+        figure_t = tx.file(figure, "--figure", FIGURE_SUFFIXES)
+        design = read_design(file, set_, design_default(_keys(vary)))
+        if not vary or len(vary) > MAX_AXES:
+            raise DesignError(f"sweep: {len(vary or [])} --vary options; expected one to "
+                              f"{MAX_AXES} --vary KEY=START..STOP:N")
+        axes = [parse_axis(design, v) for v in _resolved(design, vary, "--vary")]
+        if figure is not None and len(axes) > 2:
+            raise DesignError(f"--figure: a sweep of {len(axes)} values has no single figure; "
+                              "plot one or two of them (the result file holds all)")
+        with _chunk_progress("sweep") as progress:
+            ds = run(design, axes, modes, output=None if result_t is None else result_t.temp,
+                     workers=workers, scheduler=scheduler, overwrite=False, progress=progress,
+                     chunk_size=chunk_size, memory_limit=memory_limit(max_memory))
+        summary = summarize(ds)
+        if figure_t is not None:
+            from cellact.plots.sweep import sweep_figure
 
-        _save(sweep_figure(ds), figure)
+            tx.save_figure(figure_t, sweep_figure(ds))
+        varied = ds.attrs["varied"]
     if json:
         print_json({"points": summary.points, "usable": summary.usable,
                     "reasons": summary.reasons,
@@ -135,7 +138,7 @@ def sweep(
 
         rows = [(name, OUTPUTS[name.split(",")[0]][0], f"{lo:.4g}", f"{hi:.4g}")
                 for name, (lo, hi) in summary.ranges.items()]
-        print_table(Table(f"{design.name}: {ds.attrs['varied']} ({summary.points:,} points)",
+        print_table(Table(f"{design.name}: {varied} ({summary.points:,} points)",
                           ("output", "unit", "lowest", "highest"), tuple(rows),
                           note="Over the usable points."))
         print_table(Table("Points", ("", "count"), tuple(_status_rows(summary))))
@@ -167,23 +170,27 @@ def sample(
         "-o", "--output-file", help="Write every sampled design: .nc or .zarr.")] = None,
     workers: WorkersOpt = None, scheduler: SchedulerOpt = None, force: ForceOpt = False,
     chunk_size: ChunkOpt = None, json: JsonOpt = False,
+    max_memory: MaxMemoryOpt = "2 GiB",
 ) -> None:
     """Propagate manufacturing tolerances: percentiles of each mode, stroke, force and
     stress, the probability of yield or of a mode leaving a band, and Sobol' indices."""
     from cellact.analysis.sample import parse_band, parse_tolerance
     from cellact.analysis.sample import sample as run
+    from cellact.outputs import Outputs
     from cellact.report.tables import Table
 
-    design = read_design(file, set_)
-    if not vary:
-        raise DesignError('sample: give at least one --vary KEY="NOMINAL ± TOL"')
-    _check_outputs(output_file, None, [Path(file)] if file else [])
-    tolerances = [parse_tolerance(design, v) for v in vary]
-    bands = [parse_band(b) for b in band or []]
-    with _chunk_progress("sample") as progress:
-        result = run(design, tolerances, distribution, samples, seed, bands, modes,
-                     output=output_file, workers=workers, scheduler=scheduler,
-                     overwrite=force, progress=progress, chunk_size=chunk_size)
+    with Outputs(design_inputs(file), force) as tx:
+        result_t = tx.store(output_file, "-o")
+        design = read_design(file, set_, design_default(_keys(vary)))
+        if not vary:
+            raise DesignError('sample: give at least one --vary KEY="NOMINAL ± TOL"')
+        tolerances = [parse_tolerance(design, v) for v in _resolved(design, vary, "--vary")]
+        bands = [parse_band(b) for b in band or []]
+        with _chunk_progress("sample") as progress:
+            result = run(design, tolerances, distribution, samples, seed, bands, modes,
+                         output=None if result_t is None else result_t.temp, workers=workers,
+                         scheduler=scheduler, overwrite=False, progress=progress,
+                         chunk_size=chunk_size, memory_limit=memory_limit(max_memory))
     if json:
         print_json({"samples": result.samples, "base_samples": result.base_samples,
                     "distribution": result.distribution, "seed": result.seed,
@@ -227,23 +234,29 @@ def tune(
         help='Bounds of a free value, e.g. layer2.flexure.thickness="0.05 mm..0.3 mm".')] = None,
     formulation: FormulationOpt = "derived",
     output_file: Annotated[Path | None, typer.Option(
-        "-o", "--output-file", help="Write the tuned design (a new .toml file).")] = None,
-    json: JsonOpt = False,
+        "-o", "--output-file", help="Write the tuned design (a .toml file).")] = None,
+    force: ForceOpt = False, json: JsonOpt = False,
 ) -> None:
-    """Solve for free values that put modes at target frequencies, within the design's limits."""
+    """Solve for free values that put modes at target frequencies, within the design's limits.
+
+    Without a FILE, tuning a value of the load (``--free load.wing_mass``) uses the
+    flapping wing's design; anything else the paper's prototype."""
     from cellact.analysis.tune import parse_target
     from cellact.analysis.tune import tune as run
-    from cellact.design.file import save_design
-    from cellact.design.paths import field_at
+    from cellact.design.file import dumps_design
+    from cellact.design.paths import field_at, resolve_parameter
+    from cellact.outputs import Outputs
     from cellact.report.tables import Table, show
 
-    design = read_design(file, set_)
-    check_new_design_file(output_file)
-    limits = parse_bounds(design, bounds or [])
-    result = run(design, [parse_target(t) for t in target or []], list(free or []), limits,
-                 formulation)
-    if output_file is not None:
-        save_design(result.design, output_file)
+    with Outputs(design_inputs(file), force) as tx:
+        design_t = tx.file(output_file, "-o", (".toml",))
+        design = read_design(file, set_, design_default(list(free or [])))
+        keys = [resolve_parameter(design, k, "--free") for k in free or []]
+        limits = parse_bounds(design, bounds or [])
+        result = run(design, [parse_target(t) for t in target or []], keys, limits,
+                     formulation)
+        if design_t is not None:
+            tx.write_text(design_t, dumps_design(result.design))
     if json:
         print_json({
             "free": {k: {"initial": a, "value": v, "bounds": list(b)} for k, a, v, b in

@@ -12,10 +12,18 @@ import typer
 
 from cellact.cli.app import FileArg, JsonOpt, SetOpt, app
 from cellact.cli.common import (
+    ForceOpt,
+    MaxMemoryOpt,
+    MaxTimeOpt,
+    check_budget,
+    check_drive,
+    check_voltage,
+    design_inputs,
     err,
     out,
     print_json,
     print_table,
+    quantity,
     read_design,
     user_errors,
     warn,
@@ -29,17 +37,25 @@ BiasOpt = Annotated[str, typer.Option("--bias", help='DC bias voltage of the ope
                                                      'e.g. "50 V".')]
 
 
-def option_quantity(raw: str, kind: str, option: str, default_unit: str) -> float:
-    """An option's value in SI; a bare number is taken in ``default_unit``."""
-    from cellact.units import parse_quantity
+def option_quantity(raw: str, kind: str, option: str, unit: str = "") -> float:
+    """An option's value with its unit, in SI (:func:`cellact.cli.common.quantity`): a bare
+    number is refused, as everywhere. ``unit`` names the usual unit for the message's
+    example only; it is never assumed."""
+    return quantity(raw, kind, option)
 
-    text = raw.strip()
-    try:
-        float(text)
-        text = f"{text} {default_unit}"
-    except ValueError:
-        pass
-    return parse_quantity(text, kind, option)
+
+def _bias(design, text: str) -> float:  # noqa: ANN001
+    """``--bias``: a DC operating point within the stack's limits."""
+    return check_voltage(design, quantity(text, "voltage", "--bias"), "--bias")
+
+
+def _ndof(design) -> int:  # noqa: ANN001
+    """Coordinates of the chain model, for an estimate: two per unit, two for a load."""
+    return 2 * design.chain.units + (0 if design.load is None else 2)
+
+
+#: Highest frequency a frequency response is computed at, Hz.
+MAX_FREQUENCY = 1e9
 
 
 @app.command()
@@ -56,8 +72,12 @@ def modes(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
     from cellact.report.tables import modes_table
 
     design = read_design(file, set_)
-    volts = option_quantity(bias, "voltage", "--bias", "V")
-    result = analyze_modes(linearize(design, formulation, volts), lowest=lowest)
+    volts = _bias(design, bias)
+    model = linearize(design, formulation, volts)
+    if lowest is not None and lowest > model.ndof:
+        raise DesignError(f"--lowest {str(lowest)[:30]}: the model has {model.ndof:,} modes; "
+                          f"expected from 1 to {model.ndof:,}")
+    result = analyze_modes(model, lowest=lowest)
     if json:
         print_json(modes_json(result))
     else:
@@ -77,22 +97,32 @@ def bode(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
          csv_: Annotated[bool, typer.Option("--csv", help="Print CSV.")] = False,
          figure: Annotated[Path | None, typer.Option(
              help="Write a Bode figure (.png or .svg).")] = None,
+         force: ForceOpt = False, max_memory: MaxMemoryOpt = "2 GiB", max_time: MaxTimeOpt = "1 h",
          ) -> None:
     """Frequency response of an input/output pair, with resonance and antiresonance markers."""
+    from cellact.analysis.budget import frequency_response as estimate
     from cellact.analysis.frequency import frequency_response, log_grid
     from cellact.dynamics.formulations import linearize
+    from cellact.outputs import FIGURE_SUFFIXES, Outputs
 
-    design = read_design(file, set_)
-    if figure is not None:
-        _check_figure(figure)
-    model = linearize(design, formulation, option_quantity(bias, "voltage", "--bias", "V"))
-    grid = log_grid(option_quantity(fmin, "frequency", "--fmin", "Hz"),
-                    option_quantity(fmax, "frequency", "--fmax", "Hz"), points)
-    fr = frequency_response(model, grid, input, output)
-    if figure is not None:
-        from cellact.plots.dynamics import bode_figure  # matplotlib: only for a figure
+    with Outputs(design_inputs(file), force) as tx:
+        figure_t = tx.file(figure, "--figure", FIGURE_SUFFIXES)
+        design = read_design(file, set_)
+        volts = _bias(design, bias)
+        low, high = quantity(fmin, "frequency", "--fmin"), quantity(fmax, "frequency", "--fmax")
+        if high > MAX_FREQUENCY:
+            raise DesignError(f"--fmax {fmax}: expected at most {MAX_FREQUENCY / 1e9:g} GHz; "
+                              "the mechanical model means nothing that high")
+        if points < 2:
+            raise DesignError(f"--points {points}: expected at least 2")
+        check_budget(estimate(points, _ndof(design), text=csv_ or json), max_memory, max_time)
+        model = linearize(design, formulation, volts)
+        grid = log_grid(low, high, points)
+        fr = frequency_response(model, grid, input, output)
+        if figure_t is not None:
+            from cellact.plots.dynamics import bode_figure  # matplotlib: only for a figure
 
-        _save(bode_figure(fr, title=f"{design.name}: {output}/{input}"), figure)
+            tx.save_figure(figure_t, bode_figure(fr, title=f"{design.name}: {output}/{input}"))
     h = fr.response[0]
     if csv_:
         buf = io.StringIO()
@@ -115,25 +145,16 @@ def bode(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
 
         rows = [("resonance", f"{f:.4g} Hz") for f in fr.resonances_hz[0]]
         rows += [("antiresonance", f"{f:.4g} Hz") for f in fr.antiresonances_hz[0]]
-        k = int(np.argmax(np.abs(h)))
-        rows.append(("peak |H|", f"{abs(h[k]):.4g} {fr.unit} at {fr.frequency_hz[k]:.4g} Hz"))
+        from cellact.analysis.frequency import interpolated_peak
+
+        f_peak, h_peak = interpolated_peak(fr.frequency_hz, h)
+        rows.append(("peak |H|", f"{h_peak:.4g} {fr.unit} at {f_peak:.4g} Hz"))
         rows.append(("|H| at the lowest frequency",
                      f"{abs(h[0]):.4g} {fr.unit} at {fr.frequency_hz[0]:.4g} Hz"))
         print_table(Table(f"{output}/{input} ({formulation})", ("", "value"), tuple(rows),
                           note="Use --csv or --json for the whole response, --figure for "
                                "a plot."))
     warn(fr.notes)
-
-
-def _check_figure(path: Path) -> None:
-    if path.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise DesignError(f"--figure {path}: expected a .png, .svg or .pdf file name")
-
-
-def _save(fig, path: Path) -> None:  # noqa: ANN001
-    tmp = path.with_name(f".{path.name}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=120)
-    tmp.replace(path)
 
 
 @app.command()
@@ -163,25 +184,39 @@ def simulate(
     output_file: Annotated[Path | None, typer.Option(
         "-o", "--output-file", help="Write the time series (.csv or .nc).")] = None,
     figure: Annotated[Path | None, typer.Option(help="Write a figure (.png or .svg).")] = None,
+    force: ForceOpt = False, max_memory: MaxMemoryOpt = "2 GiB", max_time: MaxTimeOpt = "1 h",
 ) -> None:
     """Time simulation of the nonlinear equations (exact trigonometry) beside the linear ones."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from cellact.analysis.budget import time_simulation
     from cellact.analysis.excitation import DRIVES, drive_signal
     from cellact.analysis.simulate import simulate as run
+    from cellact.outputs import FIGURE_SUFFIXES, Outputs
 
+    signal_file = [] if input in DRIVES else [Path(input)]
+    tx = Outputs([*design_inputs(file), *signal_file], force)  # committed below, after the run
+    series_t = tx.file(output_file, "-o", (".csv", ".nc"))
+    figure_t = tx.file(figure, "--figure", FIGURE_SUFFIXES)
     design = read_design(file, set_)
     length = option_quantity(duration, "time", "--duration", "s")
     rate = option_quantity(sample_rate, "frequency", "--sample-rate", "Hz")
-    if output_file is not None and output_file.suffix.lower() not in (".csv", ".nc"):
-        raise DesignError(f"-o {output_file}: expected a .csv or .nc (NetCDF) file name")
-    if figure is not None:
-        _check_figure(figure)
-    source = None if file is None else Path(file)
-    for target in (output_file, figure):
-        if target is not None and source is not None and source.exists() and \
-                target.resolve() == source.resolve():
-            raise DesignError(f"{target}: is the design file; it is never overwritten")
+    if not (length > 0 and rate > 0):
+        raise DesignError(f"--duration {duration} and --sample-rate {sample_rate}: expected "
+                          "positive values")
+    names = [s.strip() for s in outputs.split(",") if s.strip()]
+    fastest = (quantity(frequency, "frequency", "--frequency") if input == "sine" else
+               quantity(chirp_end, "frequency", "--chirp-end") if input == "chirp" else 500.0)
+    if input in ("sine", "chirp") and fastest > rate / 2:
+        option = "--frequency" if input == "sine" else "--chirp-end"
+        raise DesignError(f"{option} = {fastest:g} Hz: above the Nyquist frequency "
+                          f"{rate / 2:g} Hz of --sample-rate {sample_rate}; expected at most that")
+    if input == "chirp" and vmax is not None and \
+            quantity(vmin, "voltage", "--vmin") >= quantity(vmax, "voltage", "--vmax"):
+        raise DesignError(f"--vmin {vmin} and --vmax {vmax}: expected --vmin below --vmax")
+    check_budget(time_simulation(length, rate, _ndof(design), max(1, len(names)), linear,
+                                 fastest, text=output_file is not None and
+                                 output_file.suffix.lower() == ".csv"), max_memory, max_time)
     drive_note = ""
     if input in DRIVES:
         level = None if amplitude is None else option_quantity(amplitude, "voltage",
@@ -199,19 +234,23 @@ def simulate(
     else:
         signal = _read_signal(Path(input))
     names = [s.strip() for s in outputs.split(",") if s.strip()]
-    with Progress(TextColumn("simulate"), BarColumn(), TimeElapsedColumn(), console=err,
-                  transient=True) as progress:
-        task = progress.add_task("simulate", total=1.0)
-        sim = run(design, signal, length, rate, names, linear,
-                  progress=lambda f: progress.update(task, completed=f))
-    if output_file is not None:
-        _write_simulation(sim, output_file)
-    if figure is not None:
-        from cellact.plots.dynamics import time_response_figure  # matplotlib: only for a figure
+    _check_signal(design, signal, length, rate, input)
+    with tx:
+        with Progress(TextColumn("simulate"), BarColumn(), TimeElapsedColumn(), console=err,
+                      transient=True) as progress:
+            task = progress.add_task("simulate", total=1.0)
+            sim = run(design, signal, length, rate, names, linear,
+                      progress=lambda f: progress.update(task, completed=f))
+        if series_t is not None:
+            suffix = series_t.path.suffix
+            tx.write(series_t, lambda tmp: _write_simulation(sim, tmp, suffix))
+        if figure_t is not None:
+            from cellact.plots.dynamics import time_response_figure  # matplotlib: for a figure
 
-        series = {f"{k} (nonlinear)": v for k, v in sim.nonlinear.items() if k == "output"}
-        series |= {f"{k} (linear)": v for k, v in sim.linear.items() if k == "output"}
-        _save(time_response_figure(sim.time, sim.voltage, series, sim.signal), figure)
+            series = {f"{k} (nonlinear)": v for k, v in sim.nonlinear.items() if k == "output"}
+            series |= {f"{k} (linear)": v for k, v in sim.linear.items() if k == "output"}
+            tx.save_figure(figure_t, time_response_figure(sim.time, sim.voltage, series,
+                                                          sim.signal))
     from cellact.report.tables import Table
 
     rows = []
@@ -248,22 +287,38 @@ def _read_signal(path: Path):  # noqa: ANN202
     return signals.sampled(data[:, 0], data[:, 1], str(path))
 
 
-def _write_simulation(sim, path: Path) -> None:  # noqa: ANN001
-    tmp = path.with_name(f".{path.name}.tmp")
-    if path.suffix.lower() == ".nc":
+def _check_signal(design, signal, length: float, rate: float, what: str) -> None:  # noqa: ANN001
+    """The drive's voltages over the run, checked against the stack's limits."""
+    # the output samples (where the run reads the drive) and a grid four times finer
+    samples = int(round(length * rate)) + 1
+    t = np.union1d(np.linspace(0.0, length, samples),
+                   np.linspace(0.0, length, int(min(4 * samples + 1, 2_000_001))))
+    v = np.asarray(signal.voltage(t), dtype=float)
+    if not np.all(np.isfinite(v)):
+        raise DesignError(f"--input {what}: the drive has NaN or infinite voltages")
+    check_drive(design, float(np.min(v)), float(np.max(v)),
+                f"--input {what} ({signal.description})")
+
+
+def _write_simulation(sim, tmp: Path, suffix: str) -> None:  # noqa: ANN001
+    """The time series as NetCDF or CSV, written to ``tmp``.
+
+    The CSV's header gives each column's unit in brackets (``time [s]``, ``voltage [V]``,
+    ``output_nonlinear [m]``), so that ``cellact frf`` and ``cellact fit`` read it back.
+    """
+    if suffix.lower() == ".nc":
         sim.to_dataset().to_netcdf(tmp, engine="scipy")
     else:
-        columns = {"time_s": sim.time, "voltage_v": sim.voltage}
+        columns = {"time [s]": sim.time, "voltage [V]": sim.voltage}
         for label, series in (("nonlinear", sim.nonlinear), ("linear", sim.linear)):
             for name, values in series.items():
                 unit = "rad" if name.startswith("phi") else "m"
-                columns[f"{name}_{label}_{unit}"] = values
+                columns[f"{name}_{label} [{unit}]"] = values
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh, lineterminator="\n")
             w.writerow(list(columns))
             for row in zip(*columns.values(), strict=True):
                 w.writerow([f"{x:.10g}" for x in row])
-    tmp.replace(path)
 
 
 __all__ = ["modes", "bode", "simulate", "option_quantity"]

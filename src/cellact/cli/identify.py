@@ -11,16 +11,20 @@ import typer
 
 from cellact.cli.app import JsonOpt, SetOpt, app
 from cellact.cli.common import (
-    check_new_design_file,
+    ForceOpt,
+    MaxMemoryOpt,
+    MaxTimeOpt,
+    check_budget,
+    design_inputs,
     out,
     parse_bounds,
     print_json,
     print_table,
+    quantity,
     read_design,
     user_errors,
 )
-from cellact.cli.dynamics import _check_figure, _save, option_quantity
-from cellact.errors import DataError, DesignError
+from cellact.errors import DataError
 
 DataArg = Annotated[Path, typer.Argument(help="Measured data: .csv, .tdms, .lvm or .uff/.unv.")]
 TimeOpt = Annotated[str | None, typer.Option("--time", help="Time column or channel.")]
@@ -36,21 +40,105 @@ def _record_options(time, input, output, time_unit, input_unit, output_unit):  #
 
 
 def load_frf(data: Path, columns, fmin: str, fmax: str | None, segment: str | None,  # noqa: ANN001
-             window: str, overlap: float, estimator: str):  # noqa: ANN201
-    """The FRF of a data file: read from a UFF FRF, or estimated from a time record."""
+             window: str, overlap: float, estimator: str,
+             max_memory: str | None = None, max_time: str = "1 h"):  # noqa: ANN201
+    """The FRF of a data file: read from a UFF FRF or a CSV written by ``frf -o``, or
+    estimated from a time record (its size checked against ``max_memory`` first)."""
     from cellact.measure.frf import estimate_frf
     from cellact.measure.readers import read_record
     from cellact.measure.records import FRFRecord
 
+    try:  # a FIFO, a device or a name too long is left to read_record, which refuses it
+        regular = data.is_file()
+    except (OSError, ValueError):
+        regular = False
+    if regular and data.suffix.lower() == ".csv" and _is_frf_csv(data):
+        return _read_frf_csv(data)
+    if regular and data.suffix.lower() == ".nc":
+        return _read_frf_netcdf(data)
     record = read_record(data, columns)
     if isinstance(record, FRFRecord):
         return record
-    return estimate_frf(record, option_quantity(fmin, "frequency", "--fmin", "Hz"),
-                        None if fmax is None else option_quantity(fmax, "frequency", "--fmax",
-                                                                  "Hz"),
-                        None if segment is None else option_quantity(segment, "time",
-                                                                     "--segment", "s"),
-                        window, overlap, estimator)
+    low = quantity(fmin, "frequency", "--fmin")
+    seg = None if segment is None else quantity(segment, "time", "--segment")
+    if max_memory is not None:
+        from cellact.analysis.budget import frf_estimate
+
+        n = len(record.time)
+        fs = (n - 1) / record.duration if record.duration > 0 else 1.0
+        seconds = seg if seg is not None else min(record.duration, 4.0 / low) if low > 0 \
+            else record.duration
+        check_budget(frf_estimate(n, int(min(n, max(16, round(seconds * fs))))), max_memory,
+                     max_time)
+    return estimate_frf(record, low, None if fmax is None else quantity(fmax, "frequency",
+                                                                        "--fmax"),
+                        seg, window, overlap, estimator)
+
+
+#: The header ``frf -o out.csv`` writes (and ``fit`` reads back).
+FRF_HEADER = ["frequency_hz", "real", "imag", "magnitude", "phase_deg", "coherence"]
+
+
+def _is_frf_csv(path: Path) -> bool:
+    try:
+        with open(path, encoding="utf-8", newline="") as fh:
+            first = fh.readline(4096)
+    except (OSError, UnicodeDecodeError):
+        return False
+    return [c.strip() for c in first.strip().split(",")][:3] == FRF_HEADER[:3]
+
+
+def _frf_record(source: str, freqs, h, coherence, unit: str, estimator: str):  # noqa: ANN001, ANN202
+    from cellact.measure.records import FRFRecord
+
+    f = np.asarray(freqs, dtype=float)
+    if f.ndim != 1 or len(f) < 4 or not np.all(np.isfinite(f)) or np.any(np.diff(f) <= 0) \
+            or f[0] <= 0:
+        raise DataError(f"{source}: expected at least 4 increasing positive frequencies")
+    h = np.asarray(h, dtype=complex)
+    if not np.all(np.isfinite(h)):
+        raise DataError(f"{source}: the response has NaN or infinite values")
+    if not np.all(np.abs(h) > 0):
+        raise DataError(f"{source}: the response is zero at {int(np.sum(np.abs(h) == 0))} "
+                        "frequencies; expected a measured (non-zero) response")
+    coh = None
+    if coherence is not None:
+        c = np.asarray(coherence, dtype=float)
+        coh = None if np.all(np.isnan(c)) else c
+    return FRFRecord(frequency_hz=f, response=h, source=source, coherence=coh,
+                     estimator=estimator, unit=unit)
+
+
+def _read_frf_csv(path: Path):  # noqa: ANN202
+    """An FRF written by ``frf -o out.csv``: frequency_hz, real, imag (, ..., coherence)."""
+    try:
+        data = np.genfromtxt(path, delimiter=",", skip_header=1, dtype=float)
+    except (OSError, ValueError) as exc:
+        raise DataError(f"{path}: cannot read it as an FRF CSV ({exc})") from None
+    if data.ndim != 2 or data.shape[1] < 3:
+        raise DataError(f"{path}: expected rows of {', '.join(FRF_HEADER)}")
+    coherence = data[:, 5] if data.shape[1] > 5 else None
+    return _frf_record(str(path), data[:, 0], data[:, 1] + 1j * data[:, 2], coherence,
+                       "m/V", "H1")
+
+
+def _read_frf_netcdf(path: Path):  # noqa: ANN202
+    """An FRF written by ``frf -o out.nc`` (variables real, imag, coherence)."""
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(path, engine="scipy") as ds:
+            if "real" not in ds or "imag" not in ds or "frequency" not in ds.coords:
+                raise DataError(f"{path}: not an FRF written by cellact frf (expected the "
+                                "variables real and imag over frequency)")
+            coh = ds["coherence"].values if "coherence" in ds else None
+            return _frf_record(str(path), ds["frequency"].values,
+                               ds["real"].values + 1j * ds["imag"].values, coh,
+                               str(ds["real"].attrs.get("units", "m/V")),
+                               str(ds.attrs.get("estimator", "H1")))
+    except (OSError, ValueError, TypeError) as exc:
+        raise DataError(f"{path}: cannot read it as an FRF ({str(exc).splitlines()[0]})") \
+            from None
 
 
 @app.command()
@@ -65,40 +153,43 @@ def frf(
     overlap: Annotated[float, typer.Option(help="Segment overlap (fraction).")] = 0.5,
     estimator: Annotated[str, typer.Option(help="H1 or H2.")] = "H1",
     output_file: Annotated[Path | None, typer.Option(
-        "-o", "--output-file", help="Write the FRF (.csv or .nc).")] = None,
+        "-o", "--output-file", help="Write the FRF (.csv or .nc; either is valid fit input)."
+    )] = None,
     figure: Annotated[Path | None, typer.Option(help="Bode and coherence plot.")] = None,
+    force: ForceOpt = False, max_memory: MaxMemoryOpt = "2 GiB", max_time: MaxTimeOpt = "1 h",
 ) -> None:
     """Estimate the frequency response (H1/H2, Welch, coherence) of a raw record."""
+    from cellact.analysis.frequency import interpolated_peak
+    from cellact.outputs import FIGURE_SUFFIXES, Outputs
     from cellact.plots.identify import frf_figure
     from cellact.report.tables import Table
 
-    if output_file is not None and output_file.suffix.lower() not in (".csv", ".nc"):
-        raise DesignError(f"-o {output_file}: expected a .csv or .nc file name")
-    if output_file is not None and output_file.resolve() == data.resolve():
-        raise DesignError(f"-o {output_file}: is the data file; it is never overwritten")
-    if figure is not None:
-        _check_figure(figure)
-    columns = _record_options(time, input, output, time_unit, input_unit, output_unit)
-    result = load_frf(data, columns, fmin, fmax, segment, window, overlap, estimator)
-    if output_file is not None:
-        _write_frf(result, output_file)
-    if figure is not None:
-        _save(frf_figure(result), figure)
+    with Outputs([data], force) as tx:
+        frf_t = tx.file(output_file, "-o", (".csv", ".nc"))
+        figure_t = tx.file(figure, "--figure", FIGURE_SUFFIXES)
+        columns = _record_options(time, input, output, time_unit, input_unit, output_unit)
+        result = load_frf(data, columns, fmin, fmax, segment, window, overlap, estimator,
+                          max_memory, max_time)
+        if frf_t is not None:
+            suffix = frf_t.path.suffix
+            tx.write(frf_t, lambda tmp: _write_frf(result, tmp, suffix))
+        if figure_t is not None:
+            tx.save_figure(figure_t, frf_figure(result))
     coh = result.coherence
     print_table(Table(f"FRF of {data.name} ({result.estimator})", ("", "value"), (
         ("band", f"{result.frequency_hz[0]:.4g} Hz to {result.frequency_hz[-1]:.4g} Hz, "
                  f"{len(result.frequency_hz)} lines"),
-        ("peak |H|", f"{np.max(np.abs(result.response)):.4g} {result.unit} at "
-                     f"{result.frequency_hz[np.argmax(np.abs(result.response))]:.4g} Hz"),
+        ("peak |H|", "{1:.4g} {2} at {0:.4g} Hz".format(
+            *interpolated_peak(result.frequency_hz, result.response), result.unit)),
         ("coherence", "—" if coh is None else f"min {np.min(coh):.3f}, mean {np.mean(coh):.3f}"),
     )))
     if output_file is not None:
         out.print(f"written {output_file}")
 
 
-def _write_frf(result, path: Path) -> None:  # noqa: ANN001
-    tmp = path.with_name(f".{path.name}.tmp")
-    if path.suffix.lower() == ".nc":
+def _write_frf(result, tmp: Path, suffix: str) -> None:  # noqa: ANN001
+    """The FRF as CSV (:data:`FRF_HEADER`) or NetCDF, written to ``tmp``."""
+    if suffix.lower() == ".nc":
         import xarray as xr
 
         ds = xr.Dataset(
@@ -112,13 +203,12 @@ def _write_frf(result, path: Path) -> None:  # noqa: ANN001
     else:
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh, lineterminator="\n")
-            w.writerow(["frequency_hz", "real", "imag", "magnitude", "phase_deg", "coherence"])
+            w.writerow(FRF_HEADER)
             coh = result.coherence if result.coherence is not None else np.full(
                 len(result.frequency_hz), np.nan)
             for f, h, c in zip(result.frequency_hz, result.response, coh, strict=True):
                 w.writerow([f"{f:.10g}", f"{h.real:.10g}", f"{h.imag:.10g}", f"{abs(h):.10g}",
                             f"{np.degrees(np.angle(h)):.6f}", f"{c:.6f}"])
-    tmp.replace(path)
 
 
 @app.command()
@@ -146,37 +236,42 @@ def fit(
     = None,
     objective: Annotated[str, typer.Option(help="complex or logmag_phase.")] = "complex",
     output_file: Annotated[Path | None, typer.Option(
-        "-o", "--output-file", help="Write the fitted design (a new .toml).")] = None,
+        "-o", "--output-file", help="Write the fitted design (a .toml file).")] = None,
     figure: Annotated[Path | None, typer.Option(help="Measured and fitted Bode plots.")] = None,
+    force: ForceOpt = False, max_memory: MaxMemoryOpt = "2 GiB", max_time: MaxTimeOpt = "1 h",
 ) -> None:
-    """Fit design parameters to measured data by weighted least squares (Sec. IV-B)."""
+    """Fit design parameters to measured data by weighted least squares (Sec. IV-B).
+
+    DATA is a raw record (its FRF estimated first) or an FRF: a UFF FRF, or the .csv/.nc
+    that ``cellact frf -o`` writes."""
     from cellact.analysis.fit import fit_model
     from cellact.analysis.modal_fit import modal_fit
-    from cellact.design.file import save_design
+    from cellact.design.file import dumps_design
+    from cellact.design.paths import resolve_parameter
+    from cellact.outputs import FIGURE_SUFFIXES, Outputs
     from cellact.plots.identify import fit_figure
     from cellact.report.jsonify import fit_json
     from cellact.report.tables import fit_table
 
-    design = read_design(design_file, set_)
-    check_new_design_file(output_file)
-    if figure is not None:
-        _check_figure(figure)
-    columns = _record_options(time, input, output, time_unit, input_unit, output_unit)
-    measured = load_frf(data, columns, fmin, fmax, segment, "hann", 0.5, "H1")
-    band_list = [_band(b) for b in bands or []]
-    from cellact.analysis.fit import resolve_parameter
-
-    limits = parse_bounds(design, bounds or [], resolve_parameter)
-    result = fit_model(design, measured, [p for p in fit_.split(",") if p.strip()],
-                       bounds=limits, bands=band_list, use_coherence=coherence,
-                       objective=objective)
-    modal = modal_fit(measured, max(1, len(result.measured_peaks_hz)),
-                      weights=None if result.weights is None else np.maximum(result.weights,
-                                                                              1e-3))
-    if output_file is not None:
-        save_design(result.design, output_file)
-    if figure is not None:
-        _save(fit_figure(measured, result), figure)
+    with Outputs([*design_inputs(design_file), data], force) as tx:
+        design_t = tx.file(output_file, "-o", (".toml",))
+        figure_t = tx.file(figure, "--figure", FIGURE_SUFFIXES)
+        design = read_design(design_file, set_)
+        columns = _record_options(time, input, output, time_unit, input_unit, output_unit)
+        names = [resolve_parameter(design, p, "--fit") for p in fit_.split(",") if p.strip()]
+        limits = parse_bounds(design, bounds or [], resolve_parameter)
+        band_list = [_band(b) for b in bands or []]
+        measured = load_frf(data, columns, fmin, fmax, segment, "hann", 0.5, "H1", max_memory,
+                            max_time)
+        result = fit_model(design, measured, names, bounds=limits, bands=band_list,
+                           use_coherence=coherence, objective=objective)
+        modal = modal_fit(measured, max(1, len(result.measured_peaks_hz)),
+                          weights=None if result.weights is None
+                          else np.maximum(result.weights, 1e-3))
+        if design_t is not None:
+            tx.write_text(design_t, dumps_design(result.design))
+        if figure_t is not None:
+            tx.save_figure(figure_t, fit_figure(measured, result))
     if json:
         print_json(fit_json(result, modal))
     else:
@@ -192,6 +287,14 @@ def _band(text: str) -> tuple[float, float]:
     if not dots:
         raise DataError(f"--band {text!r}: expected LOW..HIGH, e.g. \"20..80 Hz\"")
     words = hi.split(maxsplit=1)
-    unit = words[1] if len(words) > 1 else "Hz"
-    return (option_quantity(lo, "frequency", "--band", unit),
-            option_quantity(hi, "frequency", "--band", "Hz"))
+    unit = words[1] if len(words) > 1 else ""
+    if len(words) < 2:
+        raise DataError(f"--band {text!r}: the unit is missing; expected LOW..HIGH with a "
+                        "unit, e.g. \"20..80 Hz\"")
+    low = lo.strip()
+    if low and not any(c.isalpha() for c in low):
+        low = f"{low} {unit}"
+    band = (quantity(low, "frequency", "--band"), quantity(hi, "frequency", "--band"))
+    if not 0 < band[0] < band[1]:
+        raise DataError(f"--band {text!r}: expected 0 < LOW < HIGH")
+    return band

@@ -47,8 +47,10 @@ class Damping:
     ``model`` chooses one of:
 
     ``modal`` (default)
-        the ratio :math:`\zeta` = ``ratio`` in every mode, :math:`C = M\Phi\,
-        \mathrm{diag}(2\zeta\omega_k)\,\Phi^T M` with mass-normalised modes :math:`\Phi`;
+        the ratio
+        :math:`\zeta` = ``ratio`` in every mode,
+        :math:`C = M\Phi\, \mathrm{diag}(2\zeta\omega_k)\,\Phi^T M` with mass-normalised modes
+        :math:`\Phi`;
         the default 1 % is a small value typical of bronze and steel flexures;
     ``rayleigh``
         :math:`C = \alpha M + \beta K` with ``alpha`` (1/s) and ``beta`` (s);

@@ -15,10 +15,15 @@ from dataclasses import dataclass
 from typing import Any
 
 from cellact.errors import DesignError
-from cellact.units import KINDS, format_quantity
+from cellact.units import KINDS, format_quantity, quote_value
 
 __all__ = ["Spec", "quantity", "quantities", "count", "choice", "number", "text", "part",
-           "specs", "check_fields", "RANGES", "RANGE_CHECKS"]
+           "specs", "check_fields", "RANGES", "RANGE_CHECKS", "MAX_COUNT"]
+
+#: Largest count (units in series, in parallel, in the chain, stack films). A larger one is
+#: refused as out of range where it is read; what a long chain costs to analyse is estimated
+#: by the analysis that runs it.
+MAX_COUNT = 1_000_000
 
 #: The ranges a value can be checked against, as said in an error.
 RANGES = {
@@ -134,29 +139,32 @@ def check_fields(obj: object) -> None:
             continue
         if spec.role == "count":
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise DesignError(f"{name} = {value!r}: expected a positive whole number")
+                raise DesignError(f"{name} = {quote_value(value)}: expected a positive whole "
+                                  "number")
+            if value > MAX_COUNT:
+                raise DesignError(f"{name} = {value}: expected a positive whole number of at "
+                                  f"most {MAX_COUNT}")
         elif spec.role == "text":
             if not isinstance(value, str):
-                raise DesignError(f"{name} = {value!r}: expected a string")
+                raise DesignError(f"{name} = {quote_value(value)}: expected a string")
         elif spec.role == "choice":
             if value not in spec.choices:
-                raise DesignError(
-                    f"{name} = {value!r}: expected one of {', '.join(map(repr, spec.choices))}"
-                )
+                raise DesignError(f"{name} = {quote_value(value)}: expected one of "
+                                  f"{', '.join(map(repr, spec.choices))}")
         elif spec.role == "quantity":
             _check_quantity(name, spec, value)
         elif spec.role == "number":
             _check_number(name, spec, value)
         elif spec.role == "quantities":
             if not isinstance(value, tuple) or not value:
-                raise DesignError(f"{name} = {value!r}: expected a non-empty list")
+                raise DesignError(f"{name} = {quote_value(value)}: expected a non-empty list")
             for i, item in enumerate(value):
                 _check_quantity(f"{name}[{i}]", spec, item)
 
 
 def _check_number(name: str, spec: Spec, value: Any) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise DesignError(f"{name} = {value!r}: expected a number without a unit")
+        raise DesignError(f"{name} = {quote_value(value)}: expected a number without a unit")
     if spec.check is not None and not RANGE_CHECKS[spec.check](value):
         raise DesignError(f"{name} = {value!r}: expected a number {RANGES[spec.check]}")
 
@@ -165,7 +173,8 @@ def _check_quantity(name: str, spec: Spec, value: Any) -> None:
     assert spec.kind is not None
     kind = KINDS[spec.kind]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise DesignError(f"{name} = {value!r}: expected {kind.name} as a finite number in SI")
+        raise DesignError(f"{name} = {quote_value(value)}: expected {kind.name} as a finite "
+                          "number in SI")
     shown = format_quantity(float(value), spec.kind, digits=6)
     if spec.check is not None and not RANGE_CHECKS[spec.check](value):
         raise DesignError(f"{name} = {shown}: expected {kind.name} {RANGES[spec.check]}")

@@ -2,6 +2,10 @@
 
 The same paths as the design file and ``--set``. Changing a value goes through the file
 boundary (:func:`cellact.design.file.design_from_table`), so every change is checked.
+
+Short names (``k_x``, ``theta0``, ``damping_ratio``, ``force_per_volt``) are resolved here,
+by :func:`resolve_key`, for every command that takes keys (``--set``, ``--fit``,
+``--free``, ``--vary``, ``--bounds``): a layer's value means the outermost layer's.
 """
 
 from __future__ import annotations
@@ -15,7 +19,94 @@ from cellact.design.file import apply_overrides, design_from_table, design_to_ta
 from cellact.errors import DesignError
 from cellact.units import format_si
 
-__all__ = ["field_at", "with_values"]
+__all__ = ["field_at", "with_values", "resolve_key", "resolve_parameter", "value_keys",
+           "LAYER_SHORT_NAMES", "ALIASES"]
+
+#: Short names of the outermost layer's values: ``k_x`` is ``layer{depth}.k_x``.
+LAYER_SHORT_NAMES = ("k_x", "k_y", "suspended_mass", "theta0", "oblique_link_mass",
+                     "side_link_mass", "output_link_mass", "oblique_link_inertia")
+#: Other short names and the key paths they stand for.
+ALIASES = {"damping_ratio": "damping.ratio", "zeta": "damping.ratio",
+           "force_per_volt": "drive.force_per_volt", "f0": "drive.force_per_volt"}
+_TOP_TABLES = ("stack", "chain", "drive", "damping", "load")
+
+
+def _value_names(obj: Any) -> list[str]:
+    return [k for k, s in specs(type(obj)).items() if s.role != "part"]
+
+
+def value_keys(design: Design) -> list[str]:
+    """Every value's key path in ``design`` (``layer2.k_x``, ``layer2.flexure.thickness``,
+    ``chain.units``, ...), in file order."""
+    keys: list[str] = []
+
+    def walk(obj: Any, prefix: str) -> None:
+        for name, spec in specs(type(obj)).items():
+            if spec.role == "part":
+                child = getattr(obj, name)
+                if child is not None and hasattr(child, "__dataclass_fields__"):
+                    walk(child, f"{prefix}{name}.")
+            else:
+                keys.append(f"{prefix}{name}")
+
+    for i, layer in enumerate(design.layers, start=1):
+        walk(layer, f"layer{i}.")
+    for name in _TOP_TABLES:
+        obj = getattr(design, name, None)
+        if obj is not None:
+            walk(obj, f"{name}.")
+    return keys
+
+
+def _short_names(design: Design) -> list[str]:
+    outer = set(_value_names(design.layers[-1]))
+    return [n for n in LAYER_SHORT_NAMES if n in outer] + list(ALIASES)
+
+
+def _design_level_hint(design: Design) -> str:
+    tables = [f"layer1..layer{design.depth}" if design.depth > 1 else "layer1"]
+    tables += [n for n in _TOP_TABLES if getattr(design, n, None) is not None]
+    return (f"a key path in {', '.join(tables)} (e.g. layer{design.depth}.k_x, chain.units) "
+            f"or a short name: {', '.join(_short_names(design))}")
+
+
+def resolve_key(design: Design, name: str, option: str = "") -> str:
+    """The full key path of ``name``: a key path, or a short name (``k_x`` is the outermost
+    layer's ``layer{depth}.k_x``; ``damping_ratio``/``zeta`` is ``damping.ratio``;
+    ``force_per_volt``/``f0`` is ``drive.force_per_volt``).
+
+    Raises
+    ------
+    DesignError
+        When ``name`` names no value of ``design``; the message lists the valid ones.
+    """
+    key = name.strip()
+    if key in LAYER_SHORT_NAMES and key in _value_names(design.layers[-1]):
+        key = f"layer{design.depth}.{key}"
+    elif key in ALIASES:
+        key = ALIASES[key]
+    try:
+        field_at(design, key)
+    except DesignError as exc:
+        if option:
+            raise DesignError(f"{option} {exc}") from None
+        raise
+    return key
+
+
+def resolve_parameter(design: Design, name: str, option: str = "--fit") -> str:
+    """:func:`resolve_key` for a value that can be fitted or tuned: a quantity or a number.
+
+    >>> from cellact import designs
+    >>> resolve_parameter(designs.paper_prototype(), "k_x")
+    'layer2.k_x'
+    """
+    key = resolve_key(design, name, option)
+    _, spec = field_at(design, key)
+    if spec.role not in ("quantity", "number"):
+        raise DesignError(f"{option} {name}: expected a numeric design value (a quantity or a "
+                          "number)")
+    return key
 
 
 def field_at(design: Design, key: str) -> tuple[Any, Spec]:
@@ -27,6 +118,9 @@ def field_at(design: Design, key: str) -> tuple[Any, Spec]:
         When the path names no value field of this design.
     """
     parts = key.split(".")
+    if not key or not all(parts):
+        raise DesignError(f"{key!r}: not a value of the design (expected "
+                          f"{_design_level_hint(design)})")
     obj: Any = design
     for i, name in enumerate(parts):
         if i == 0 and name.startswith("layer") and name[5:].isdigit():
@@ -35,15 +129,25 @@ def field_at(design: Design, key: str) -> tuple[Any, Spec]:
                 raise DesignError(f"{key}: the design has no {name}")
             obj = design.layers[index - 1]
             continue
+        if i == 0 and name in _TOP_TABLES and len(parts) == 1:
+            table = getattr(design, name, None)
+            if table is None:
+                raise DesignError(f"{key}: the design has no [{name}] table")
+            raise DesignError(f"{key}: a table of the design, not a value (expected one of "
+                              f"{', '.join(f'{key}.{n}' for n in _value_names(table))})")
+        if i == 0 and name not in _TOP_TABLES:
+            raise DesignError(f"{key}: not a value of the design (expected "
+                              f"{_design_level_hint(design)})")
         if obj is None or not hasattr(obj, "__dataclass_fields__"):
             raise DesignError(f"{key}: {'.'.join(parts[:i])} has no fields")
         fields = specs(type(obj))
         if i == len(parts) - 1:
             if name not in fields or fields[name].role == "part":
+                where = ".".join(parts[:i])
                 raise DesignError(f"{key}: not a value of the design (expected one of "
-                                  f"{', '.join(k for k, s in fields.items() if s.role != 'part')})")
+                                  f"{', '.join(f'{where}.{n}' for n in _value_names(obj))})")
             return getattr(obj, name), fields[name]
-        if i == 0 and name in ("stack", "chain", "drive", "damping", "load"):
+        if i == 0 and name in _TOP_TABLES:
             obj = getattr(design, name)
             if obj is None:
                 raise DesignError(f"{key}: the design has no [{name}] table")
@@ -51,7 +155,9 @@ def field_at(design: Design, key: str) -> tuple[Any, Spec]:
         if name not in fields or fields[name].role != "part":
             raise DesignError(f"{key}: {name} is not a table of the design")
         obj = getattr(obj, name)
-    raise DesignError(f"{key}: not a value of the design")
+    names = _value_names(obj) if hasattr(obj, "__dataclass_fields__") else []
+    raise DesignError(f"{key}: a table of the design, not a value (expected one of "
+                      f"{', '.join(f'{key}.{n}' for n in names)})")
 
 
 def with_values(design: Design, values: Mapping[str, float | int]) -> Design:

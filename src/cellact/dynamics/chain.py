@@ -1,9 +1,10 @@
 r"""The fast numeric model of a chain of N rhombus units (Sec. III-B), linear in N.
 
-Generalized coordinates are the paper's :math:`q = [\varphi_1, y_{p1}, \dots,
-\varphi_N, y_{pN}]`. Everything is evaluated from per-unit quantities, vectorised over
-the units, without symbolic work. The derivation, and each difference from the printed
-eqs. (4)-(9), is in ``docs/dynamics.md`` and ``docs/paper-errata.md``.
+Generalized coordinates are the paper's
+:math:`q = [\varphi_1, y_{p1}, \dots, \varphi_N, y_{pN}]`. Everything is evaluated from
+per-unit quantities, vectorised over the units, without symbolic work. The derivation,
+and each difference from the printed eqs. (4)-(9), is in ``docs/dynamics.md`` and
+``docs/paper-errata.md``.
 
 Kinetic energy
     Unit :math:`i` has base velocity :math:`V_i = \sum_{s<i} a_s\dot\varphi_s`,
@@ -18,8 +19,10 @@ Kinetic energy
 
     :math:`c = \cos(\theta_0+\varphi)`, :math:`M_u = 4m_1+2m_2+2m_4+m_p`.
 Potential energy
-    :math:`V = \sum_i 2(k_a+k_c)\varphi_i^2 + k_x l_1^2(\cos(\theta_0+\varphi_i)-\cos\theta_0)^2
-    + k_y y_{pi}^2` (eq. 7 with its missing square restored).
+    .. math:: V = \sum_i 2(k_a+k_c)\varphi_i^2
+        + k_x l_1^2(\cos(\theta_0+\varphi_i)-\cos\theta_0)^2 + k_y y_{pi}^2
+
+    (eq. 7 with its missing square restored).
 Generalized force
     :math:`Q_{\varphi_i} = -2 f_0 l_1\sin(\theta_0+\varphi_i)`: the sources at both corners
     (eq. 8 counts one).
@@ -318,9 +321,11 @@ class ChainModel:
     def junction_stiffness(self, q: Array, f0: float = 0.0) -> Array:
         """K_z at a static equilibrium q (with sources f0), upper banded storage.
 
-        :math:`K_z = J^T (K_q - \\partial Q/\\partial q) J + \\sum_i r_i\\,\\partial^2\\varphi_i/
-        \\partial z^2 + K_{load}`, J = ∂q/∂z, with :math:`r_i = \\partial V/\\partial\\varphi_i -
-        Q_{\\varphi_i}` the unit's share of a force carried through the chain (zero without
+        .. math:: K_z = J^T (K_q - \\partial Q/\\partial q) J
+            + \\sum_i r_i\\,\\partial^2\\varphi_i/\\partial z^2 + K_{load},
+
+        J = ∂q/∂z, with :math:`r_i = \\partial V/\\partial\\varphi_i - Q_{\\varphi_i}` the
+        unit's share of a force carried through the chain (zero without
         a spring to ground) and :math:`\\partial^2\\varphi/\\partial d^2 = 2 l_1\\sin\\theta/a^3`
         for the unit's stroke d.
         """
@@ -370,8 +375,9 @@ class ChainModel:
 
         Π being the potential less the work of the sources, with the hinge and
         suspension dashpots added. Writing :math:`J = j_0 + j_2\cos^2\theta`, the
-        velocity terms of h cancel except :math:`h_\varphi \ni j_0\tan\theta\,
-        \dot\varphi^2`. Because :math:`B_{V\varphi}/a = M_u/2` and
+        velocity terms of h cancel except
+        :math:`h_\varphi \ni j_0\tan\theta\, \dot\varphi^2`. Because :math:`B_{V\varphi}/a = M_u/2`
+        and
         :math:`B_{\varphi y}/a = m_p/2`, :math:`E^T B E` has constant entries except
         :math:`J/a^2` (:meth:`junction_mass`). ``damping_force`` is an extra
         generalized force in z (a linear damping C ż) that opposes the motion.

@@ -6,8 +6,9 @@ Every formulation returns a :class:`LinearModel` obeying
 
 in its own coordinates z (``coordinates``), with ``to_paper`` mapping z to the
 paper's :math:`q = [\varphi_1, y_{p1}, \dots]`. The constant factor between M, K and the
-energies is the formulation's ``convention``: ``"energy"`` means :math:`T = \tfrac12
-\dot z^T M \dot z`; ``"paper"`` means :math:`T^* = \dot q^T m\,\dot q` as printed in eq. (10),
+energies is the formulation's ``convention``: ``"energy"`` means
+:math:`T = \tfrac12 \dot z^T M \dot z`; ``"paper"`` means :math:`T^* = \dot q^T m\,\dot q` as
+printed in eq. (10),
 whose right-hand side carries the matching ½. Frequencies, zeros and transfer
 functions do not depend on the convention; only the matrices do.
 """
@@ -64,8 +65,9 @@ class LinearModel:
     sparse_damping : scipy.sparse matrix
         C_s, (n, n): viscous dashpots, Rayleigh's αM + βK and the load's dampers.
     modal_damping : ModalDamping or None
-        The low-rank modal term :math:`C_m = M\Phi_K\,\mathrm{diag}(2\zeta\omega_k)
-        \Phi_K^T M` (:mod:`cellact.dynamics.damping`): complete for small models,
+        The low-rank modal term
+        :math:`C_m = M\Phi_K\,\mathrm{diag}(2\zeta\omega_k) \Phi_K^T M`
+        (:mod:`cellact.dynamics.damping`): complete for small models,
         deferred for long chains (the analyses build the modes their band needs). The
         total C = C_s + C_m is :attr:`damping`.
     force_input : ndarray

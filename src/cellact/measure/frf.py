@@ -48,7 +48,16 @@ def estimate_frf(record: TimeRecord, fmin: float = 0.3, fmax: float | None = Non
         raise DataError(f"estimator {estimator!r}: expected H1 or H2")
     if not 0 <= overlap < 1:
         raise DataError(f"overlap {overlap:g}: expected a fraction from 0 to below 1")
+    for name, x in (("input", record.input), ("output", record.output)):
+        if not np.all(np.isfinite(x)):
+            raise DataError(f"{record.source}: the {name} holds NaN or infinite samples")
+        if np.ptp(x) == 0:
+            raise DataError(f"{record.source}: the {name} is constant ({x[0]:.6g} in every "
+                            "sample); a frequency response needs it to vary")
     fs = record.sample_rate
+    if not (np.isfinite(fs) and fs > 0):
+        raise DataError(f"{record.source}: sample rate {fs:g} Hz; expected a finite rate "
+                        "greater than zero")
     fmax = 0.45 * fs if fmax is None else fmax
     if not 0 < fmin < fmax:
         raise DataError(f"band {fmin:g} Hz to {fmax:g} Hz: expected 0 < fmin < fmax")
@@ -57,6 +66,15 @@ def estimate_frf(record: TimeRecord, fmin: float = 0.3, fmax: float | None = Non
     if record.duration < 1.0 / fmin:
         raise DataError(f"{record.source}: {record.duration:.4g} s of data is too short for "
                         f"{fmin:g} Hz (at least {1 / fmin:.4g} s, one period)")
+    if segment_s is not None:
+        if not (np.isfinite(segment_s) and segment_s > 0):
+            raise DataError(f"segment {segment_s:g} s: expected a length greater than zero")
+        if segment_s > record.duration * (1 + 1e-9) + 1 / fs:
+            raise DataError(f"segment {segment_s:g} s: longer than the record "
+                            f"({record.duration:.4g} s)")
+        if segment_s * fs < 16:
+            raise DataError(f"segment {segment_s:g} s: {segment_s * fs:.3g} samples at "
+                            f"{fs:.6g} Hz; expected at least 16")
     seg = segment_s if segment_s is not None else min(record.duration, 4.0 / fmin)
     nperseg = int(min(len(record.time), max(16, round(seg * fs))))
     noverlap = int(overlap * nperseg)
@@ -72,7 +90,10 @@ def estimate_frf(record: TimeRecord, fmin: float = 0.3, fmax: float | None = Non
     if np.count_nonzero(keep) < 3:
         raise DataError(f"{record.source}: the input has no power between {fmin:g} and "
                         f"{fmax:g} Hz")
+    if np.any(pyy[keep] <= 0) or np.any(pxy[keep] == 0):
+        raise DataError(f"{record.source}: the output has no power between {fmin:g} and "
+                        f"{fmax:g} Hz")
+    f, pxx, pyy, pxy = f[keep], pxx[keep], pyy[keep], pxy[keep]  # the band only: no 0/0
     h = pxy / pxx if estimator == "H1" else pyy / np.conj(pxy)
     coherence = np.abs(pxy) ** 2 / (pxx * pyy)
-    return FRFRecord(f[keep], h[keep], record.source, np.clip(coherence[keep], 0, 1),
-                     estimator)
+    return FRFRecord(f, h, record.source, np.clip(coherence, 0, 1), estimator)

@@ -1,16 +1,25 @@
 """Reading measured records: CSV, LabVIEW TDMS and LVM, Universal File Format 58.
 
 Columns are chosen by name; a name matches its column with or without the column's unit
-suffix (``displacement`` matches ``displacement [um]``). Units come from a bracketed suffix,
-a TDMS ``unit_string`` property, or the options, and are parsed with pint (through
-:func:`cellact.units.parse_quantity`). Every reader returns SI records, checked
-(:func:`cellact.measure.records.check_time_record`).
+suffix (``displacement`` matches ``displacement [um]``). Units come from the options
+(``Columns.time_unit`` ...: ``--time-unit``, ``--input-unit``, ``--output-unit``), else from
+the file: a bracketed suffix of the header, a TDMS ``unit_string`` property, an LVM
+``Y_Unit_Label``, a UFF units label. They are read by the unit rule of the quantity grammar
+(:func:`cellact.units.parse_unit`). A column whose unit is said nowhere is refused: no
+unit is assumed (data in ms or µm read as s or m would be off by 10³ to 10⁶). Time given by
+the format as a sample interval (TDMS ``wf_increment``, UFF ``abscissa_inc`` of a time axis,
+LVM ``X_Value`` with ``X_Dimension`` Time) is in seconds by the format's definition.
+
+Every reader returns SI records, checked (:func:`cellact.measure.records.check_time_record`);
+every way a file can be unreadable, malformed or unusable is a :class:`DataError`.
 """
 
 from __future__ import annotations
 
 import csv
+import logging
 import re
+import stat
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,13 +28,17 @@ import numpy as np
 
 from cellact.errors import DataError, DesignError
 from cellact.measure.records import FRFRecord, TimeRecord, check_time_record
-from cellact.units import parse_quantity
+from cellact.units import parse_unit
 
 __all__ = ["Columns", "read_record"]
 
 _UNIT = re.compile(r"^\s*(?P<name>.*?)\s*[\[(](?P<unit>[^\])]*)[\])]\s*$")
 _KINDS = {"time": "time", "input": "voltage", "output": "length"}
-_DEFAULT_UNITS = {"time": "s", "input": "V", "output": "m"}
+_EXAMPLES = {"time": "s", "input": "V", "output": "um"}
+_GUESSES = {"time": ("time", "x_value", "t"), "input": ("volt", "input", "drive", "excit"),
+            "output": ("disp", "output", "position", "response")}
+#: Longest CSV field read, in characters (Python's csv module's own limit).
+MAX_FIELD = csv.field_size_limit()
 
 
 @dataclass(frozen=True)
@@ -47,6 +60,9 @@ def _split_header(header: str) -> tuple[str, str | None]:
 
 def _pick(headers: list[str], wanted: str | None, role: str, guesses: tuple[str, ...],
           source: str) -> int:
+    if not headers:
+        raise DataError(f"{source}: holds no columns or channels; expected time, input and "
+                        "output")
     names = [_split_header(h)[0].lower() for h in headers]
     if wanted is not None:
         for i, (h, n) in enumerate(zip(headers, names, strict=True)):
@@ -61,27 +77,45 @@ def _pick(headers: list[str], wanted: str | None, role: str, guesses: tuple[str,
                     f"(the columns are {', '.join(repr(h) for h in headers)})")
 
 
-def _to_si(values: np.ndarray, unit: str | None, role: str, source: str) -> np.ndarray:
-    unit = unit or _DEFAULT_UNITS[role]
+def _factor(unit: str | None, role: str, source: str, column: str,
+            what: str = "column") -> float:
+    """The SI factor of a column's unit; a :class:`DataError` when it has none, or a unit
+    that is not one of its kind. A unit label that is not a unit name as written (LabVIEW's
+    ``Volts``) is tried in lower case too."""
+    if unit is None or not unit.strip():
+        name = _split_header(column)[0] or role
+        raise DataError(f"{source}: the {role} {what} {column[:60]!r} has no unit; write it in "
+                        f"the file (e.g. '{name[:20]} [{_EXAMPLES[role]}]') or give "
+                        f"--{role}-unit")
+    field = f"{source}: the {role} unit"
     try:
-        factor = parse_quantity(f"1 {unit}", _KINDS[role], f"{source}: {role} unit")
+        return parse_unit(unit, _KINDS[role], field)
     except DesignError as exc:
+        if unit.lower() != unit.strip():
+            try:
+                return parse_unit(unit.lower(), _KINDS[role], field)
+            except DesignError:
+                pass
         raise DataError(str(exc)) from None
-    return values * factor
 
 
-def _table(headers: list[str], data: np.ndarray, cols: Columns, source: str) -> TimeRecord:
-    idx = {
-        "time": _pick(headers, cols.time, "time", ("time", "x_value", "t"), source),
-        "input": _pick(headers, cols.input, "input", ("volt", "input", "drive", "excit"), source),
-        "output": _pick(headers, cols.output, "output", ("disp", "output", "position",
-                                                          "response"), source),
-    }
+def _to_si(values: np.ndarray, unit: str | None, role: str, source: str,
+           column: str | None = None, what: str = "column") -> np.ndarray:
+    return values * _factor(unit, role, source, column or role, what)
+
+
+def _table(headers: list[str], data: np.ndarray, cols: Columns, source: str,
+           file_units: Mapping[int, str] | None = None) -> TimeRecord:
+    """A time record from a table of numbers; ``file_units`` are units the file gives for
+    columns apart from their headers (an LVM's labels), by column index."""
+    idx = {role: _pick(headers, getattr(cols, role), role, _GUESSES[role], source)
+           for role in ("time", "input", "output")}
+    _distinct(idx, headers, source)
     units = {"time": cols.time_unit, "input": cols.input_unit, "output": cols.output_unit}
     values = {}
     for role, i in idx.items():
-        unit = units[role] or _split_header(headers[i])[1]
-        values[role] = _to_si(data[:, i].astype(float), unit, role, source)
+        unit = units[role] or _split_header(headers[i])[1] or (file_units or {}).get(i)
+        values[role] = _to_si(data[:, i].astype(float), unit, role, source, headers[i])
     check_time_record(values["time"], {f"input {headers[idx['input']]!r}": values["input"],
                                        f"output {headers[idx['output']]!r}": values["output"]},
                       source)
@@ -89,25 +123,52 @@ def _table(headers: list[str], data: np.ndarray, cols: Columns, source: str) -> 
                       headers[idx["input"]], headers[idx["output"]])
 
 
-def _numbers(rows: list[list[str]], source: str, first_line: int) -> np.ndarray:
+def _distinct(idx: dict[str, int], headers: list[str], source: str) -> None:
+    """One column for each of time, input and output."""
+    roles = list(idx)
+    for a, b in ((x, y) for i, x in enumerate(roles) for y in roles[i + 1:]):
+        if idx[a] == idx[b]:
+            raise DataError(f"{source}: the column {headers[idx[a]][:60]!r} is chosen for both "
+                            f"the {a} and the {b}; give --{a} and --{b} as different columns")
+
+
+def _numbers(rows: list[list[str]], source: str, first_line: int, ncols: int) -> np.ndarray:
+    """The rows as a (rows, ncols) float array; blank rows are left out."""
+    kept = []
+    for k, row in enumerate(rows):
+        if not any(c.strip() for c in row):
+            continue
+        if len(row) != ncols:
+            raise DataError(f"{source}: line {first_line + k} has {len(row)} values; the header "
+                            f"has {ncols} columns (rows have different numbers of values)")
+        kept.append(row)
+    if not kept:
+        raise DataError(f"{source}: no data rows after the header; expected at least 16")
     try:
-        return np.array([[float(x) if x.strip() else np.nan for x in row] for row in rows
-                         if any(c.strip() for c in row)])
+        return np.array([[float(x) if x.strip() else np.nan for x in row] for row in kept])
     except ValueError as exc:
-        raise DataError(f"{source}: a value is not a number ({exc}); data start at line "
+        reason = str(exc)
+        reason = reason if len(reason) < 80 else f"{reason[:80]}…"
+        raise DataError(f"{source}: a value is not a number ({reason}); data start at line "
                         f"{first_line}") from None
 
 
 def _read_csv(path: Path, cols: Columns) -> TimeRecord:
-    with open(path, newline="", encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except csv.Error as exc:
+        if "field larger than field limit" in str(exc):
+            raise DataError(f"{path}: a field longer than {MAX_FIELD} characters; expected "
+                            "numbers separated by commas") from None
+        raise DataError(f"{path}: not a readable CSV file ({exc})") from None
     if len(rows) < 2:
         raise DataError(f"{path}: expected a header row and data rows")
     headers = [h.strip() for h in rows[0]]
-    data = _numbers(rows[1:], str(path), 2)
-    if data.ndim != 2 or data.shape[1] != len(headers):
-        raise DataError(f"{path}: rows have different numbers of values than the header "
-                        f"({len(headers)} columns)")
+    if any(len(h) > 200 for h in headers):
+        raise DataError(f"{path}: a column name longer than 200 characters; expected a header "
+                        "row of names such as 'time [s]'")
+    data = _numbers(rows[1:], str(path), 2, len(headers))
     return _table(headers, data, cols, str(path))
 
 
@@ -119,52 +180,138 @@ def _read_lvm(path: Path, cols: Columns) -> TimeRecord:
     start = ends[-1] + 1
     while start < len(lines) and not lines[start].strip():
         start += 1
+    if start >= len(lines):
+        raise DataError(f"{path}: a LabVIEW header and no column names or data after it; "
+                        "expected a row of names and at least 16 rows of numbers")
     sep = "\t"
-    decimal = next((line.split(sep)[1].strip() for line in lines[:ends[0]]
-                    if line.startswith("Decimal_Separator")), ".")
+    decimal = _lvm_value(lines[:ends[0]], "Decimal_Separator") or ["."]
+    point = decimal[0] if len(decimal[0]) == 1 else "."
     headers = [h.strip() for h in lines[start].split(sep)]
-    rows = [[x.replace(decimal, ".") for x in line.split(sep)] for line in lines[start + 1:]]
-    rows = [r[: len(headers)] for r in rows if r and r[0].strip()]
-    data = _numbers(rows, str(path), start + 2)
-    if headers and headers[-1].lower() == "comment" and data.shape[1] < len(headers):
-        headers = headers[:-1]
-    if data.shape[1] != len(headers):
-        raise DataError(f"{path}: data rows do not match the {len(headers)} column names")
-    return _table(headers, data, cols, str(path))
+    if headers and headers[-1].lower() == "comment":
+        headers = headers[:-1]  # the comment column holds text, when it holds anything
+    if not headers or not any(headers):
+        raise DataError(f"{path}: no column names after the header")
+    rows = [[x.replace(point, ".") for x in line.split(sep)][: len(headers)]
+            for line in lines[start + 1:]]
+    data = _numbers(rows, str(path), start + 2, len(headers))
+    return _table(headers, data, cols, str(path), _lvm_units(lines[:start], headers))
+
+
+def _lvm_value(lines: list[str], key: str) -> list[str] | None:
+    """The values of the last header line ``key\tv1\tv2...`` (None when there is none)."""
+    found = None
+    for line in lines:
+        if line.startswith(key):
+            parts = [v.strip() for v in line.split("\t")[1:]]
+            found = [v for v in parts if v] or found
+    return found
+
+
+def _lvm_units(header: list[str], headers: list[str]) -> dict[int, str]:
+    """Units of an LVM's columns from its channel header: ``Y_Unit_Label`` for the data
+    columns in order, seconds for ``X_Value`` columns when ``X_Dimension`` says Time."""
+    labels = _lvm_value(header, "Y_Unit_Label") or []
+    x_dims = _lvm_value(header, "X_Dimension") or []
+    units: dict[int, str] = {}
+    k = 0
+    for i, name in enumerate(headers):
+        if name.lower().startswith("x_value"):
+            if x_dims and x_dims[0].lower() == "time":
+                units[i] = "s"
+        else:
+            if k < len(labels):
+                units[i] = labels[k]
+            k += 1
+    return units
 
 
 def _read_tdms(path: Path, cols: Columns) -> TimeRecord:
     from nptdms import TdmsFile
+    from nptdms.log import log_manager
 
+    level = log_manager.log_level
+    log_manager.set_level(logging.CRITICAL)  # a damaged file is one error, not warnings
     try:
         tdms = TdmsFile.read(path)
     except Exception as exc:  # npTDMS raises several types for bad files
-        raise DataError(f"{path}: cannot read it as TDMS ({exc})") from None
+        raise DataError(f"{path}: cannot read it as TDMS ({_reason(exc)})") from None
+    finally:
+        log_manager.set_level(level)
     channels = {ch.name: ch for group in tdms.groups() for ch in group.channels()}
     names = list(channels)
+    source = str(path)
 
-    def channel(wanted: str | None, role: str, guesses: tuple[str, ...]):  # noqa: ANN202
-        return channels[names[_pick(names, wanted, role, guesses, str(path))]]
+    def channel(wanted: str | None, role: str):  # noqa: ANN202
+        return channels[names[_pick(names, wanted, role, _GUESSES[role], source)]]
 
-    inp = channel(cols.input, "input", ("volt", "input", "drive", "excit"))
-    out = channel(cols.output, "output", ("disp", "output", "position", "response"))
+    inp = channel(cols.input, "input")
+    out = channel(cols.output, "output")
+    if inp is out:
+        raise DataError(f"{source}: the channel {inp.name[:60]!r} is chosen for both the input "
+                        "and the output; give --input and --output as different channels")
     values = {}
-    rates = {}
+    rates: dict[str, float | None] = {}
     for role, ch, unit in (("input", inp, cols.input_unit), ("output", out, cols.output_unit)):
-        unit = unit or ch.properties.get("unit_string") or _split_header(ch.name)[1]
-        values[role] = _to_si(np.asarray(ch[:], dtype=float), unit, role, str(path))
+        unit = unit or _prop(ch, "unit_string") or _split_header(ch.name)[1]
+        values[role] = _to_si(_samples(ch, source), unit, role, source, ch.name, "channel")
         inc = ch.properties.get("wf_increment")
-        rates[role] = None if inc is None else 1.0 / float(inc)
+        if inc is None:
+            rates[role] = None
+        else:  # wf_increment is in seconds (TDMS waveform attributes), unless wf_xunit_string
+            t_unit = cols.time_unit or _prop(ch, "wf_xunit_string") or "s"
+            step = _interval(inc, source, f"channel {ch.name[:60]!r} (wf_increment)")
+            rates[role] = 1.0 / (step * _factor(t_unit, "time", source, ch.name, "channel"))
     if cols.time is not None or rates["input"] is None:
-        t_ch = channel(cols.time, "time", ("time",))
-        time = _to_si(np.asarray(t_ch[:], dtype=float), cols.time_unit
-                      or t_ch.properties.get("unit_string"), "time", str(path))
+        t_ch = channel(cols.time, "time")
+        unit = cols.time_unit or _prop(t_ch, "unit_string") or _split_header(t_ch.name)[1]
+        time = _to_si(_samples(t_ch, source), unit, "time", source, t_ch.name, "channel")
     else:
-        values = _common_rate(values, rates, str(path))
+        values = _common_rate(values, rates, source)
         rate = max(r for r in rates.values() if r is not None)
         time = np.arange(len(values["input"])) / rate
-    check_time_record(time, values, str(path))
-    return TimeRecord(time, values["input"], values["output"], str(path), inp.name, out.name)
+    check_time_record(time, values, source)
+    return TimeRecord(time, values["input"], values["output"], source, inp.name, out.name)
+
+
+def _prop(ch: object, key: str) -> str | None:
+    """A TDMS channel's text property, or None when it is missing or blank."""
+    value = getattr(ch, "properties", {}).get(key)
+    return value if isinstance(value, str) and value.strip() else None
+
+
+def _reason(exc: BaseException) -> str:
+    """An exception of a file library as said in one line of an error."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 120 else f"{text[:120]}…"
+
+
+def _samples(data: object, source: str, what: str | None = None) -> np.ndarray:
+    """Samples as a float array; a :class:`DataError` when they are not numbers."""
+    name = what or f"channel {getattr(data, 'name', '?')[:60]!r}"
+    try:
+        x = np.asarray(data[:] if hasattr(data, "properties") else data)  # type: ignore[index]
+        if np.iscomplexobj(x):
+            x = np.real(x)
+        return np.asarray(x, dtype=float).ravel()
+    except (TypeError, ValueError) as exc:
+        raise DataError(f"{source}: {name} holds values that are not numbers "
+                        f"({_reason(exc)})") from None
+
+
+def _interval(raw: object, source: str, what: str) -> float:
+    """A sample interval: a finite number greater than zero."""
+    try:
+        step = float(raw)  # type: ignore[arg-type]
+    except (TypeError, ValueError, OverflowError):
+        step = float("nan")
+    if not (np.isfinite(step) and step > 0 and 1.0 / step < float("inf")):
+        raise DataError(f"{source}: {what} = {str(raw)[:40]}: expected a sample interval "
+                        "greater than zero")
+    return step
+
+
+#: Largest ratio of two channels' sample rates that is resampled.
+MAX_RATE_RATIO = 1000
 
 
 def _common_rate(values: dict[str, np.ndarray], rates: Mapping[str, float | None],
@@ -176,49 +323,110 @@ def _common_rate(values: dict[str, np.ndarray], rates: Mapping[str, float | None
 
     if any(r is None for r in rates.values()):
         raise DataError(f"{source}: a channel has no sample rate (wf_increment); give --time")
+    for role, x in values.items():
+        if len(x) < 16:
+            raise DataError(f"{source}: the {role} has {len(x)} samples; expected at least 16")
     top = max(r for r in rates.values() if r is not None)
     out = {}
     for role, x in values.items():
         rate = rates[role]
         assert rate is not None
         if abs(rate - top) > 1e-9 * top:
-            ratio = Fraction(top / rate).limit_denominator(1000)
+            if top / rate > MAX_RATE_RATIO:
+                raise DataError(f"{source}: channels sampled at {rate:.6g} Hz and {top:.6g} Hz; "
+                                f"expected rates at most {MAX_RATE_RATIO} times apart")
+            ratio = Fraction(top / rate).limit_denominator(MAX_RATE_RATIO)
             x = resample_poly(x, ratio.numerator, ratio.denominator)
         out[role] = x
     n = min(len(x) for x in out.values())
     if max(len(x) for x in out.values()) - n > 2:
-        raise DataError(f"{source}: channels of different lengths after resampling")
+        raise DataError(f"{source}: channels of different lengths after resampling "
+                        f"({', '.join(f'{k} {len(v)}' for k, v in out.items())} samples)")
     return {k: v[:n] for k, v in out.items()}
+
+
+def _uff_label(s: dict[str, object], key: str) -> str | None:
+    """A UFF units label, or None when it is missing, blank or ``NONE``."""
+    value = s.get(key)
+    if not isinstance(value, str) or value.strip().upper() in ("", "NONE"):
+        return None
+    return value.strip()
 
 
 def _read_uff(path: Path, cols: Columns) -> TimeRecord | FRFRecord:
     import pyuff
 
+    source = str(path)
     try:
-        found = pyuff.UFF(str(path)).read_sets()
+        found = pyuff.UFF(source).read_sets()
         found = [found] if isinstance(found, dict) else found  # one set comes unwrapped
-        sets = [s for s in found if s.get("type") == 58]
+        sets = [s for s in found if isinstance(s, dict) and s.get("type") == 58]
     except Exception as exc:  # pyuff raises several types for bad files
-        raise DataError(f"{path}: cannot read it as UFF ({exc})") from None
+        raise DataError(f"{path}: cannot read it as UFF ({_reason(exc)})") from None
     if not sets:
         raise DataError(f"{path}: holds no type-58 records")
-    frf = [s for s in sets if int(s.get("func_type", 0)) == 4]
+    for s in sets:
+        if "data" not in s or "abscissa_inc" not in s and "x" not in s:
+            raise DataError(f"{path}: a type-58 record without data")
+    frf = [s for s in sets if str(s.get("func_type", 0)).strip() == "4"]
     if frf:
-        s = frf[0]
-        return FRFRecord(np.asarray(s["x"], dtype=float), np.asarray(s["data"], dtype=complex),
-                         str(path), estimator="from file")
+        return _uff_frf(frf[0], cols, source)
     names = [str(s.get("id1", f"record {i + 1}")) for i, s in enumerate(sets)]
-    inp = sets[_pick(names, cols.input, "input", ("volt", "input", "drive", "excit"), str(path))]
-    out = sets[_pick(names, cols.output, "output", ("disp", "output", "position"), str(path))]
-    values = {"input": _to_si(np.real(np.asarray(inp["data"])), cols.input_unit, "input",
-                              str(path)),
-              "output": _to_si(np.real(np.asarray(out["data"])), cols.output_unit, "output",
-                               str(path))}
-    rates = {"input": 1 / float(inp["abscissa_inc"]), "output": 1 / float(out["abscissa_inc"])}
-    values = _common_rate(values, rates, str(path))
-    time = np.arange(len(values["input"])) / max(rates.values())
-    check_time_record(time, values, str(path))
-    return TimeRecord(time, values["input"], values["output"], str(path), names[0], names[1])
+    i_in = _pick(names, cols.input, "input", _GUESSES["input"], source)
+    i_out = _pick(names, cols.output, "output", _GUESSES["output"], source)
+    if i_in == i_out:
+        raise DataError(f"{source}: the record {names[i_in][:60]!r} is chosen for both the "
+                        "input and the output; give --input and --output as different records")
+    inp, out = sets[i_in], sets[i_out]
+    values = {}
+    rates: dict[str, float | None] = {}
+    for role, s, unit, name in (("input", inp, cols.input_unit, names[i_in]),
+                                ("output", out, cols.output_unit, names[i_out])):
+        unit = unit or _uff_label(s, "ordinate_axis_units_lab")
+        values[role] = _to_si(_samples(s["data"], source, f"record {name[:60]!r}"), unit, role,
+                              source, name, "record")
+        t_unit = cols.time_unit or _uff_label(s, "abscissa_axis_units_lab") or (
+            "s" if str(s.get("abscissa_spec_data_type", "")).strip() == "17" else None)
+        step = _interval(s.get("abscissa_inc"), source, f"record {name[:60]!r} abscissa_inc")
+        rates[role] = 1.0 / (step * _factor(t_unit, "time", source, f"{name} abscissa",
+                                            "record"))
+    values = _common_rate(values, rates, source)
+    time = np.arange(len(values["input"])) / max(r for r in rates.values() if r is not None)
+    check_time_record(time, values, source)
+    return TimeRecord(time, values["input"], values["output"], source, names[i_in],
+                      names[i_out])
+
+
+def _uff_frf(s: dict[str, object], cols: Columns, source: str) -> FRFRecord:
+    """An FRF (type 58, function type 4): frequencies in Hz, the response in SI (m/V), from
+    the record's units labels (ordinate / denominator) or ``--output-unit``/``--input-unit``."""
+    name = str(s.get("id1", "FRF"))[:60]
+    freq = _samples(s.get("x", []), source, f"FRF {name!r} frequencies")
+    try:
+        response = np.asarray(s["data"], dtype=complex).ravel()
+    except (TypeError, ValueError) as exc:
+        raise DataError(f"{source}: FRF {name!r} holds values that are not numbers "
+                        f"({_reason(exc)})") from None
+    f_unit = _uff_label(s, "abscissa_axis_units_lab")
+    if f_unit is not None and f_unit.lower() != "hz":
+        raise DataError(f"{source}: FRF {name!r} abscissa in {f_unit[:20]!r}; expected Hz")
+    num = cols.output_unit or _uff_label(s, "ordinate_axis_units_lab")
+    den = cols.input_unit or _uff_label(s, "orddenom_axis_units_lab")
+    if num is None or den is None:
+        raise DataError(f"{source}: the FRF {name!r} has no units (ordinate and denominator "
+                        "labels); give --output-unit and --input-unit, e.g. um and V")
+    factor = (_factor(num, "output", source, f"FRF {name}", "record")
+              / _factor(den, "input", source, f"FRF {name}", "record"))
+    if len(freq) != len(response):
+        raise DataError(f"{source}: FRF {name!r} has {len(freq)} frequencies and "
+                        f"{len(response)} values")
+    if len(freq) < 3:
+        raise DataError(f"{source}: FRF {name!r} has {len(freq)} lines; expected at least 3")
+    if not (np.all(np.isfinite(freq)) and np.all(np.isfinite(response))):
+        raise DataError(f"{source}: FRF {name!r} holds NaN or infinite values")
+    if np.any(freq <= 0) or np.any(np.diff(freq) <= 0):
+        raise DataError(f"{source}: FRF {name!r} frequencies are not positive and increasing")
+    return FRFRecord(freq, (response * factor).astype(complex), source, estimator="from file")
 
 
 _READERS = {".csv": _read_csv, ".lvm": _read_lvm, ".tdms": _read_tdms, ".uff": _read_uff,
@@ -231,9 +439,19 @@ def read_record(path: str | Path, columns: Columns | None = None) -> TimeRecord 
     reader = _READERS.get(path.suffix.lower())
     if reader is None:
         raise DataError(f"{path}: unknown data format; expected .csv, .tdms, .lvm or .uff/.unv")
-    if not path.is_file():
-        raise DataError(f"{path}: no such data file")
+    try:
+        info = path.stat()
+    except (FileNotFoundError, NotADirectoryError):
+        raise DataError(f"{path}: no such data file") from None
+    except OSError as exc:
+        raise DataError(f"{str(path)[:80]}: cannot read the data file "
+                        f"({exc.strerror or _reason(exc)})") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise DataError(f"{path}: not a regular file; expected a data file")
     try:
         return reader(path, columns or Columns())
     except UnicodeDecodeError:
         raise DataError(f"{path}: not a text file") from None
+    except OSError as exc:
+        raise DataError(f"{path}: cannot read the data file ({exc.strerror or _reason(exc)})"
+                        ) from None

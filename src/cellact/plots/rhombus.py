@@ -26,7 +26,8 @@ def _outline(layer: RhombusLayer, rotation: float, side: float) -> tuple[list[fl
 def _draw(ax: Axes, layer: RhombusLayer, rotation: float, side: float, **style: object) -> None:
     xs, ys = _outline(layer, rotation, side)
     ax.plot(xs, ys, **style)  # type: ignore[arg-type]
-    ax.plot(xs[:-1], ys[:-1], "o", ms=4, color=style.get("color", "k"))
+    ax.plot(xs[:-1], ys[:-1], "o", ms=4, color=style.get("color", "k"),  # type: ignore[arg-type]
+            label=f"hinges, {style.get('label', '')}")
 
 
 def rhombus_figure(layer: RhombusLayer, rotation: float, title: str) -> Figure:

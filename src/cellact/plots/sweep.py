@@ -18,7 +18,7 @@ def _axis(ds, key: str) -> tuple[np.ndarray, str]:  # noqa: ANN001
 
     kind = next((k for k, v in KINDS.items() if v.si == unit and v.display == display), None)
     values = coord.values if kind is None else to_display(coord.values, kind)
-    label = key if display == "1" else f"{key} ({display.replace('um', 'µm')})"
+    label = f"{key} (1)" if display == "1" else f"{key} ({display.replace('um', 'µm')})"
     return np.asarray(values), label
 
 

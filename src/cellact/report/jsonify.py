@@ -39,7 +39,7 @@ def _fields_si(obj: Any) -> dict[str, Any]:
         if spec.role == "part":
             out[name] = None if value is None else _fields_si(value)
         else:
-            out[name] = value
+            out[name] = list(value) if isinstance(value, tuple) else value
     return out
 
 
@@ -68,6 +68,12 @@ def design_si(design: Design) -> dict[str, Any]:
         "stack": stack,
         "layers": layers,
         "chain": _fields_si(design.chain),
+        "drive": _fields_si(design.drive),
+        "damping": _fields_si(design.damping),
+        "load": None if design.load is None else {"kind": design.load.kind,
+                                                  **_fields_si(design.load)},
+        "servo": None if design.servo is None else _fields_si(design.servo),
+        "reference": design.reference,
         "mass": design.mass,
     }
 

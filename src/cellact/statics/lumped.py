@@ -34,7 +34,7 @@ import numpy as np
 from cellact.statics.performance import inner_source
 from cellact.units import format_quantity
 
-__all__ = ["TOLERANCE", "LumpedElements", "lumped_elements", "disagreements"]
+__all__ = ["TOLERANCE", "LumpedElements", "lumped_elements", "disagreements", "value_in_use"]
 
 #: Relative difference between a given and a derived lumped element beyond which it is
 #: worth a warning.
@@ -113,3 +113,22 @@ def disagreements(design: Any) -> list[str]:
         out.append(f"{key} = {format_quantity(given, kind, 4)} is {given / derived:.3g} x the "
                    f"{format_quantity(derived, kind, 4)} the layers inside give ({how})")
     return out
+
+
+def value_in_use(design: Any, key: str) -> Any:
+    """The value the models use for a full key path: the design file's, or, where the file
+    leaves it out, the derived one (the outermost layer's ``k_x``, ``k_y`` and
+    ``suspended_mass``, ``drive.force_per_volt``); ``None`` for another value left out."""
+    from cellact.design.paths import field_at
+
+    value, _ = field_at(design, key)
+    if value is not None or design.outermost.kind != "rhombus":
+        return value
+    outer = f"layer{design.depth}."
+    if key in (outer + "k_x", outer + "k_y", "drive.force_per_volt"):
+        e = lumped_elements(design)
+        return {outer + "k_x": e.k_x, outer + "k_y": e.k_y,
+                "drive.force_per_volt": e.force_per_volt}[key]
+    if key == outer + "suspended_mass":
+        return design.suspended_masses[-1]
+    return None

@@ -15,4 +15,5 @@ from cellact.report.sections import (
 SECTIONS = (design, statics, modes, frequency, response, loads, servo, resonance,
             identification)
 
-__all__ = ["SECTIONS"]
+__all__ = ["SECTIONS", "design", "statics", "modes", "frequency", "response", "loads", "servo",
+           "resonance", "identification"]

@@ -14,7 +14,7 @@ from cellact.measure.records import FRFRecord
 from cellact.plots.identify import fit_figure, frf_figure
 from cellact.report.builder import Context, Plot, Section
 from cellact.report.jsonify import fit_json
-from cellact.report.tables import fit_table
+from cellact.report.tables import fit_table, hz
 
 TITLE = "Identification from measurements"
 
@@ -24,15 +24,15 @@ def build(context: Context) -> Section:
     section = Section("identification", TITLE)
     data = context.data
     if data is None:
-        section.blocks.append("<p>No measured data: run <code>cellact report DESIGN --data "
-                              "DATA</code> to fit the model to a chirp record.</p>")
+        section.reason = ("no measured data given; cellact report DESIGN --data FILE fits the "
+                          "model to a measured record")
         return section
     record = read_record(data.path, data.columns)
     measured = record if isinstance(record, FRFRecord) else estimate_frf(record, fmin=1.0)
     section.blocks.append(
         f"<p>Data: {html.escape(str(data.path))}; {html.escape(measured.estimator)} estimate, "
-        f"{len(measured.frequency_hz)} lines from {measured.frequency_hz[0]:.3g} to "
-        f"{measured.frequency_hz[-1]:.4g} Hz. Fitted: {html.escape(', '.join(data.fit))}, by "
+        f"{len(measured.frequency_hz)} lines from {hz(measured.frequency_hz[0], 3)} to "
+        f"{hz(measured.frequency_hz[-1])}. Fitted: {html.escape(', '.join(data.fit))}, by "
         "weighted least squares with the paper's weighting (half a decade above and below "
         "each resonant peak).</p>")
     section.blocks.append(Plot("measured_frf", "Measured frequency response and coherence.",
@@ -44,4 +44,5 @@ def build(context: Context) -> Section:
     section.blocks.append(Plot("fit", "Measured and fitted responses; green: the weighted "
                                "bands.", fit_figure(measured, result)))
     section.summary = fit_json(result, modal)
+    section.summary.pop("seconds", None)  # a timing: the report is the same on every run
     return section

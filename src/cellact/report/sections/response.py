@@ -11,6 +11,7 @@ from cellact.analysis.signals import EXPERIMENT_CHIRP
 from cellact.analysis.simulate import simulate
 from cellact.plots.dynamics import time_response_figure
 from cellact.report.builder import Context, Plot, Section
+from cellact.report.tables import show
 
 TITLE = "Chirp response"
 DURATION = 1.0
@@ -24,27 +25,30 @@ def build(context: Context) -> Section:
     section = Section("chirp_response", TITLE)
     design = context.design
     if not context.linear_models:
-        section.blocks.append("<p>No dynamic model: the outermost layer is a lumped unit.</p>")
+        section.reason = "no dynamic model: the outermost layer is a lumped unit"
         return section
     if design.chain.units > MAX_UNITS:
-        section.blocks.append(f"<p>Not simulated here for a chain of {design.chain.units} "
-                              f"units (over {MAX_UNITS}); use cellact simulate.</p>")
+        section.reason = (f"not simulated here for a chain of {design.chain.units} units "
+                          f"(over {MAX_UNITS}); cellact simulate runs it")
         return section
     drive = drive_signal(design, "chirp", DURATION)
     sim = simulate(design, drive.signal, DURATION, SAMPLE_RATE)
-    level = f"{EXPERIMENT_CHIRP['v_min']:g}-{drive.level:.3g} V"
-    times = EXPERIMENT_CHIRP["v_max"] / (drive.level - EXPERIMENT_CHIRP["v_min"])
+    c = EXPERIMENT_CHIRP
+    level = f"{show(c['v_min'], 'voltage', 3)} to {show(drive.level, 'voltage', 3)}"
+    times = c["v_max"] / (drive.level - c["v_min"])
     section.blocks.append(
-        f"<p>The chirp of Sec. IV-B (0.3-500 Hz over {DURATION:g} s) at {html.escape(level)}: "
-        f"the largest level in {html.escape(drive.range_note)}. The paper's experiment "
-        f"drives 0-{EXPERIMENT_CHIRP['v_max']:g} V, {times:.3g} times as much; run it with "
+        f"<p>The chirp of Sec. IV-B ({show(c['f_start'], 'frequency', 3)} to "
+        f"{show(c['f_end'], 'frequency', 3)} over {show(DURATION, 'time', 3)}) at "
+        f"{html.escape(level)}: the largest level in {html.escape(drive.range_note)}. The "
+        f"paper's experiment drives {show(c['v_min'], 'voltage', 3)} to "
+        f"{show(c['v_max'], 'voltage', 3)}, {show(times, 'number', 3)} times as much; run it with "
         "<code>cellact simulate --input experiment</code>. The nonlinear model keeps the "
         "exact trigonometry; the linear one is the rest linearisation, and inside the linear "
         "range the two agree.</p>")
     for message in sim.warnings:
         section.blocks.append(f"<p class='warn'>warning: {html.escape(message)}</p>")
     section.blocks.append(Plot(
-        "chirp_response", "Output displacement under the experiment's chirp.",
+        "chirp_response", "Output displacement under the chirp, inside the linear range.",
         time_response_figure(sim.time, sim.voltage,
                              {"nonlinear": sim.nonlinear["output"],
                               "linear": sim.linear["output"]}, sim.signal)))
