@@ -92,3 +92,34 @@ def test_refusals(measurements, parameters, error, message):
 def test_bad_measurements(args, message):
     with pytest.raises(DesignError, match=message):
         StaticMeasurement(*args)
+
+
+def test_cli_fit_statics_writes_the_fitted_design(cli, tmp_path):
+    out = tmp_path / "fitted.toml"
+    run = cli("fit-statics", "--stroke", "2.5 mm ± 0.05 mm", "--blocked-force", "1.7 N ± 6 %",
+              "-o", str(out), "--json")
+    assert run.code == 0, run.stderr
+    import json
+
+    data = json.loads(run.stdout)
+    assert data["measurements"]["blocked_force"]["sigma"] == pytest.approx(0.102, rel=1e-12)
+    assert data["measurements"]["stroke"]["after"] == pytest.approx(2.5e-3, rel=1e-9)
+    from cellact.design.file import load_design
+
+    fitted = load_design(out)
+    assert fitted.layers[0].blocked_force == pytest.approx(
+        data["fitted"]["layer1.blocked_force"]["value"], rel=1e-5)
+    again = cli("fit-statics", "--stroke", "2.5 mm", "-o", str(out), "--fit",
+                "layer1.blocked_force")
+    assert again.code == 2 and "exists" in again.stderr
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    ((), "give at least one of --stroke, --blocked-force, --stiffness"),
+    (("--stroke", "2.5"), "the unit is missing"),
+    (("--stroke", "2.5 mm ± 5 mm"), "expected a positive value below the measurement"),
+    (("--stroke", "2.5 mm", "--voltage", "400 V"), "--voltage"),
+    (("--stroke", "2.5 mm", "--fit", "layer9.k_x"), "layer9"),
+])
+def test_cli_fit_statics_refusals(refused, args, message):
+    refused(("fit-statics", *args), message)

@@ -9,12 +9,13 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from cellact.cli.app import JsonOpt, SetOpt, app
+from cellact.cli.app import FileArg, JsonOpt, SetOpt, app
 from cellact.cli.common import (
     ForceOpt,
     MaxMemoryOpt,
     MaxTimeOpt,
     check_budget,
+    check_voltage,
     design_inputs,
     out,
     parse_bounds,
@@ -25,6 +26,7 @@ from cellact.cli.common import (
     user_errors,
 )
 from cellact.errors import DataError
+from cellact.units import parse_number
 
 DataArg = Annotated[Path, typer.Argument(help="Measured data: .csv, .tdms, .lvm or .uff/.unv.")]
 TimeOpt = Annotated[str | None, typer.Option("--time", help="Time column or channel.")]
@@ -298,3 +300,95 @@ def _band(text: str) -> tuple[float, float]:
     if not 0 < band[0] < band[1]:
         raise DataError(f"--band {text!r}: expected 0 < LOW < HIGH")
     return band
+
+
+#: Relative 1σ of a measurement given without "± TOLERANCE".
+DEFAULT_UNCERTAINTY = 0.05
+
+MeasurementOpt = Annotated[str | None, typer.Option(
+    metavar="VALUE[±TOL]",
+    help='A measurement and its 1σ uncertainty, e.g. "2.5 mm ± 0.05 mm" or "1.7 N ± 6 %" '
+         f"(default ± {100 * DEFAULT_UNCERTAINTY:g} %).")]
+
+
+@app.command("fit-statics")
+@user_errors
+def fit_statics(
+    file: FileArg = None, set_: SetOpt = None,
+    stroke: MeasurementOpt = None, blocked_force: MeasurementOpt = None,
+    stiffness: MeasurementOpt = None,
+    fit_: Annotated[str, typer.Option(
+        "--fit", help="Values to fit (key paths or short names).")]
+    = "layer1.blocked_force,layer1.free_displacement",
+    voltage: Annotated[str | None, typer.Option(
+        help="Drive voltage of the measurements (default: the stack's maximum).")] = None,
+    output_file: Annotated[Path | None, typer.Option(
+        "-o", "--output-file", help="Write the fitted design (a .toml file).")] = None,
+    force: ForceOpt = False, json: JsonOpt = False,
+) -> None:
+    """Fit assumed design values to a measured free stroke, blocked force or stiffness, with
+    95 % intervals from the stated uncertainties (e.g. the 2010 prototype's 2.5 mm, 1.7 N)."""
+    from cellact.analysis.static_fit import StaticMeasurement
+    from cellact.analysis.static_fit import fit_statics as run
+    from cellact.design.file import dumps_design
+    from cellact.outputs import Outputs
+    from cellact.report.tables import Table, show
+
+    kinds = {"stroke": "length", "blocked_force": "force", "stiffness": "stiffness"}
+    given = {"stroke": stroke, "blocked_force": blocked_force, "stiffness": stiffness}
+    with Outputs(design_inputs(file), force) as tx:
+        design_t = tx.file(output_file, "-o", (".toml",))
+        design = read_design(file, set_)
+        measurements = [StaticMeasurement(name, *_measurement(text, kinds[name], name))
+                        for name, text in given.items() if text is not None]
+        if not measurements:
+            raise DataError("fit-statics: give at least one of --stroke, --blocked-force, "
+                            "--stiffness")
+        volts = None if voltage is None else check_voltage(
+            design, quantity(voltage, "voltage", "--voltage"), "--voltage")
+        result = run(design, measurements, [p for p in fit_.split(",") if p.strip()], volts)
+        if design_t is not None:
+            tx.write_text(design_t, dumps_design(result.design))
+    if json:
+        print_json({
+            "fitted": {k: {"value": v, "ci95": list(ci), "initial": x0}
+                       for k, v, ci, x0 in zip(result.names, result.values, result.ci95,
+                                               result.initial, strict=True)},
+            "measurements": {m.quantity: {"value": m.value, "sigma": m.sigma,
+                                          "before": b, "after": a}
+                             for m, b, a in zip(result.measurements, result.before,
+                                                result.after, strict=True)},
+            "chi2_reduced": result.chi2_reduced})
+        return
+    from cellact.design.paths import field_at
+
+    rows = []
+    for key, value, (lo, hi), x0 in zip(result.names, result.values, result.ci95,
+                                        result.initial, strict=True):
+        kind = field_at(design, key)[1].kind or "number"
+        rows.append((key, show(x0, kind), show(value, kind),
+                     f"{show(lo, kind)} to {show(hi, kind)}"))
+    print_table(Table("Fitted values", ("value", "start", "fitted", "95 % interval"),
+                      tuple(rows)))
+    rows = [(m.quantity.replace("_", " "), f"{show(m.value, kinds[m.quantity])} ± "
+             f"{show(m.sigma, kinds[m.quantity])}", show(b, kinds[m.quantity]),
+             show(a, kinds[m.quantity]))
+            for m, b, a in zip(result.measurements, result.before, result.after, strict=True)]
+    print_table(Table("Measured and predicted", ("quantity", "measured (1σ)", "before",
+                                                 "after"), tuple(rows)))
+    if output_file is not None:
+        out.print(f"written {output_file}")
+
+
+def _measurement(text: str, kind: str, name: str) -> tuple[float, float]:
+    """``VALUE`` or ``VALUE ± TOL`` (TOL with a unit, or in %), SI; TOL defaults to
+    :data:`DEFAULT_UNCERTAINTY` of the value."""
+    option = "--" + name.replace("_", "-")
+    value_text, sep, tol_text = text.replace("+-", "±").partition("±")
+    value = quantity(value_text.strip(), kind, option)
+    if not sep:
+        return value, DEFAULT_UNCERTAINTY * abs(value)
+    tol_text = tol_text.strip()
+    if tol_text.endswith("%"):
+        return value, abs(value) * parse_number(tol_text[:-1], f"{option} tolerance (%)") / 100
+    return value, quantity(tol_text, kind, f"{option} tolerance")
