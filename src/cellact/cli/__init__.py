@@ -2,8 +2,8 @@
 
 The commands are typer callbacks, one module per group: ``app`` (the application, and
 validate, statics, report), ``dynamics`` (modes, bode, simulate), ``design_tools`` (sweep,
-sample, tune), ``control_loops`` (servo, resonate), ``identify`` (frf, fit); ``common``
-holds what they share (reading a design, printing tables and JSON, user errors).
+sample, tune), ``control_loops`` (servo, resonate), ``identify`` (frf, fit, fit-statics);
+``common`` holds what they share (reading a design, printing tables and JSON, user errors).
 ``cellact COMMAND --help`` documents each.
 """
 
