@@ -102,3 +102,50 @@ def test_joint_fit_of_the_wing_mass_experiment():
     assert len(result.model_responses) == 3
     for (lo, hi), true in zip(result.ci95, (20.0, 1.6e-3), strict=True):
         assert lo <= true <= hi
+
+
+def _write_frf_csv(path, frf: FRFRecord) -> None:
+    """An FRF in the CSV that ``cellact frf -o`` writes (and ``fit`` reads)."""
+    from cellact.cli.identify import _write_frf
+
+    _write_frf(frf, path, ".csv")
+
+
+def test_cli_joint_fit_with_per_record_values(cli, tmp_path):
+    """``cellact fit DESIGN a.csv b.csv c.csv --per-record load.wing_mass=...``: the CLI path
+    of the joint fit above, from FRF files."""
+    import json
+
+    sets = ["damping.ratio=0.02", "load.wing_stiffness=20 N/m", "load.coupling_mass=1.6 g"]
+    files = []
+    for k, mass in enumerate(("0.22 g", "0.45 g", "0.9 g")):
+        truth = designs.load("flapping_wing", [*sets, f"load.wing_mass={mass}"])
+        path = tmp_path / f"r{k}.csv"
+        _write_frf_csv(path, model_frf(truth, noise=0.01, seed=k))
+        files.append(str(path))
+    run = cli("fit", "flapping_wing", *files, "--set", "damping.ratio=0.02", "--fit",
+              "load.wing_stiffness,load.coupling_mass", "--per-record",
+              "load.wing_mass=0.22 g,0.45 g,0.9 g", "--multistart", "4", "--json")
+    assert run.code == 0, run.stderr
+    data = json.loads(run.stdout)
+    assert data["parameters"]["load.wing_stiffness"]["value"] == pytest.approx(20.0, rel=0.01)
+    assert data["parameters"]["load.coupling_mass"]["value"] == pytest.approx(1.6e-3, rel=0.01)
+    assert [r["values"]["load.wing_mass"] for r in data["records"]] == pytest.approx(
+        [0.22e-3, 0.45e-3, 0.9e-3])
+    assert data["start"] in ("design", "measured modes", "hypercube")
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    (("--per-record", "load.wing_mass=0.22 g,0.45 g"), "2 value(s) for 3 record(s)"),
+    (("--per-record", "load.wing_mass"), "expected KEY="),
+    (("--multistart", "-1"), "--multistart -1: expected from 0 to 256"),
+    (("--per-record", "load.wing_stiffness=1 N/m,2 N/m,3 N/m"), "both fitted and given"),
+])
+def test_cli_joint_fit_refusals(refused, tmp_path, extra, message):
+    truth = designs.load("flapping_wing", SETS)
+    files = []
+    for k in range(3):
+        path = tmp_path / f"r{k}.csv"
+        _write_frf_csv(path, model_frf(truth, seed=k))
+        files.append(str(path))
+    refused(("fit", "flapping_wing", *files, "--fit", "load.wing_stiffness", *extra), message)

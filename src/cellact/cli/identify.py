@@ -217,7 +217,9 @@ def _write_frf(result, tmp: Path, suffix: str) -> None:  # noqa: ANN001
 @user_errors
 def fit(
     design_file: Annotated[str, typer.Argument(help="Design file or built-in design name.")],
-    data: DataArg,
+    data: Annotated[list[Path], typer.Argument(
+        help="Measured data: .csv, .tdms, .lvm or .uff/.unv; several records are fitted "
+             "jointly (the fitted values shared, --per-record values each their own).")],
     fit_: Annotated[str, typer.Option("--fit", help="Parameters, comma separated "
                                                     "(k_x, k_y, damping_ratio, "
                                                     "force_per_volt, or key paths).")]
@@ -237,6 +239,13 @@ def fit(
         help='Bounds of a fitted value, e.g. k_x="1 N/mm..50 N/mm" (default: /20 to x20).')]
     = None,
     objective: Annotated[str, typer.Option(help="complex or logmag_phase.")] = "complex",
+    per_record: Annotated[list[str] | None, typer.Option(
+        "--per-record", metavar='KEY="V1,V2,..."',
+        help='A value of each record, in the order of DATA, e.g. '
+             'load.wing_mass="0.22 g,0.45 g,0.9 g". Repeatable.')] = None,
+    multistart: Annotated[int, typer.Option(
+        help="Points of the Latin hypercube the fit may start from (0: only the design's "
+             "values and the measured modes).")] = 8,
     output_file: Annotated[Path | None, typer.Option(
         "-o", "--output-file", help="Write the fitted design (a .toml file).")] = None,
     figure: Annotated[Path | None, typer.Option(help="Measured and fitted Bode plots.")] = None,
@@ -246,7 +255,7 @@ def fit(
 
     DATA is a raw record (its FRF estimated first) or an FRF: a UFF FRF, or the .csv/.nc
     that ``cellact frf -o`` writes."""
-    from cellact.analysis.fit import fit_model
+    from cellact.analysis.fit import FitRecord, fit_model
     from cellact.analysis.modal_fit import modal_fit
     from cellact.design.file import dumps_design
     from cellact.design.paths import resolve_parameter
@@ -255,7 +264,7 @@ def fit(
     from cellact.report.jsonify import fit_json
     from cellact.report.tables import fit_table
 
-    with Outputs([*design_inputs(design_file), data], force) as tx:
+    with Outputs([*design_inputs(design_file), *data], force) as tx:
         design_t = tx.file(output_file, "-o", (".toml",))
         figure_t = tx.file(figure, "--figure", FIGURE_SUFFIXES)
         design = read_design(design_file, set_)
@@ -263,10 +272,16 @@ def fit(
         names = [resolve_parameter(design, p, "--fit") for p in fit_.split(",") if p.strip()]
         limits = parse_bounds(design, bounds or [], resolve_parameter)
         band_list = [_band(b) for b in bands or []]
-        measured = load_frf(data, columns, fmin, fmax, segment, "hann", 0.5, "H1", max_memory,
-                            max_time)
-        result = fit_model(design, measured, names, bounds=limits, bands=band_list,
-                           use_coherence=coherence, objective=objective)
+        if not 0 <= multistart <= MAX_MULTISTART:
+            raise DataError(f"--multistart {multistart}: expected from 0 to {MAX_MULTISTART}")
+        own = _per_record(design, per_record or [], len(data))
+        records = [FitRecord(load_frf(path, columns, fmin, fmax, segment, "hann", 0.5, "H1",
+                                      max_memory, max_time), values)
+                   for path, values in zip(data, own, strict=True)]
+        measured = records[0].frf
+        result = fit_model(design, records if len(records) > 1 else measured, names,
+                           bounds=limits, bands=band_list, use_coherence=coherence,
+                           objective=objective, multistart=multistart)
         modal = modal_fit(measured, max(1, len(result.measured_peaks_hz)),
                           weights=None if result.weights is None
                           else np.maximum(result.weights, 1e-3))
@@ -275,12 +290,43 @@ def fit(
         if figure_t is not None:
             tx.save_figure(figure_t, fit_figure(measured, result))
     if json:
-        print_json(fit_json(result, modal))
+        print_json({**fit_json(result, modal),
+                    "records": [{"file": str(path), "values": dict(r.values)}
+                                for path, r in zip(data, records, strict=True)]})
     else:
         for table in fit_table(result, modal):
             print_table(table)
+        out.print(f"the best of {result.starts} local fits, started from "
+                  f"{result.start}" + (f"; {len(result.alternatives)} other minimum(s) fit "
+                                       "nearly as well (--json lists them)"
+                                       if result.alternatives else ""))
         if output_file is not None:
             out.print(f"written {output_file}")
+
+
+#: Most hypercube points ``fit --multistart`` takes.
+MAX_MULTISTART = 256
+
+
+def _per_record(design, items: list[str], count: int) -> list[dict[str, float]]:  # noqa: ANN001
+    """``KEY="V1,V2,..."`` options: one value of KEY for each of ``count`` records, SI."""
+    from cellact.design.paths import field_at, resolve_parameter
+
+    own: list[dict[str, float]] = [{} for _ in range(count)]
+    for item in items:
+        name, sep, values = item.partition("=")
+        if not sep:
+            raise DataError(f"--per-record {item[:60]!r}: expected KEY=\"V1,V2,...\"")
+        key = resolve_parameter(design, name.strip(), "--per-record")
+        texts = [v.strip() for v in values.strip().strip('"').split(",")]
+        if len(texts) != count:
+            raise DataError(f"--per-record {key}: {len(texts)} value(s) for {count} record(s); "
+                            "give one for each DATA file, in order")
+        spec = field_at(design, key)[1]
+        for k, text in enumerate(texts):
+            own[k][key] = (quantity(text, spec.kind, f"--per-record {key}")
+                           if spec.kind is not None else parse_number(text, f"--per-record {key}"))
+    return own
 
 
 def _band(text: str) -> tuple[float, float]:

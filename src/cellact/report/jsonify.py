@@ -121,4 +121,8 @@ def fit_json(result, modal) -> dict[str, Any]:  # noqa: ANN001
                       "relative_error": modal.relative_error},
         "evaluations": result.evaluations,
         "seconds": result.seconds,
+        "start": result.start,
+        "starts": result.starts,
+        "alternatives": [{"values": dict(zip(result.names, values, strict=True)),
+                          "relative_cost": cost} for values, cost in result.alternatives],
     }
