@@ -46,7 +46,7 @@ from cellact.dynamics.linear import LinearModel
 from cellact.errors import ModelError
 
 __all__ = ["LINEARITY", "SAMPLED_UNITS", "LinearRange", "rotation_limit", "linear_range",
-           "DRIVES", "Drive", "drive_signal"]
+           "DRIVES", "Excitation", "drive_signal"]
 
 #: Second-order share of the input kinematics at the edge of the linear range.
 LINEARITY = 0.05
@@ -154,7 +154,7 @@ DRIVES = ("chirp", "experiment", "step", "sine")
 
 
 @dataclass(frozen=True)
-class Drive:
+class Excitation:
     """A drive signal, its level (a chirp's v_max, a step's or sine's amplitude, V), a
     sentence on where the level came from, and the linear range's part of that sentence
     ("" when the level was given)."""
@@ -170,7 +170,7 @@ def drive_signal(design: Design, kind: str, duration: float, *,
                  band_hz: tuple[float, float] = (EXPERIMENT_CHIRP["f_start"],
                                                  EXPERIMENT_CHIRP["f_end"]),
                  v_min: float = 0.0, v_max: float | None = None,
-                 sweep: str = "linear") -> Drive:
+                 sweep: str = "linear") -> Excitation:
     """The drive of ``kind`` (:data:`DRIVES`); a level left ``None`` is the largest inside
     the design's linear range at its damping (:func:`linear_range`).
 
@@ -182,8 +182,8 @@ def drive_signal(design: Design, kind: str, duration: float, *,
     if kind == "experiment":
         c = EXPERIMENT_CHIRP
         signal = chirp(duration, c["f_start"], c["f_end"], c["v_min"], c["v_max"], sweep)
-        return Drive(signal, c["v_max"], "drive: the paper's experiment (Sec. IV-B), "
-                                         "whatever the linear range")
+        return Excitation(signal, c["v_max"], "drive: the paper's experiment (Sec. IV-B), "
+                                              "whatever the linear range")
     given = v_max if kind == "chirp" else amplitude
     note, range_note = "drive: as given", ""
     level = given
@@ -208,7 +208,7 @@ def drive_signal(design: Design, kind: str, duration: float, *,
         signal = step(level)
     else:
         signal = sine(level, frequency, offset)
-    return Drive(signal, level, note, range_note)
+    return Excitation(signal, level, note, range_note)
 
 
 def _damping(design: Design) -> str:
