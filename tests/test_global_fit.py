@@ -149,3 +149,18 @@ def test_cli_joint_fit_refusals(refused, tmp_path, extra, message):
         _write_frf_csv(path, model_frf(truth, seed=k))
         files.append(str(path))
     refused(("fit", "flapping_wing", *files, "--fit", "load.wing_stiffness", *extra), message)
+
+
+def test_cli_per_record_value_of_a_single_record(cli, tmp_path):
+    """One record with its own wing mass: the value is applied, not dropped."""
+    import json
+
+    truth = designs.load("flapping_wing", [*SETS, "load.wing_mass=0.9 g",
+                                           "load.wing_stiffness=20 N/m"])
+    path = tmp_path / "r.csv"
+    _write_frf_csv(path, model_frf(truth, noise=0.01))
+    run = cli("fit", "flapping_wing", str(path), "--set", "damping.ratio=0.02", "--fit",
+              "load.wing_stiffness", "--per-record", "load.wing_mass=0.9 g", "--json")
+    assert run.code == 0, run.stderr
+    value = json.loads(run.stdout)["parameters"]["load.wing_stiffness"]["value"]
+    assert value == pytest.approx(20.0, rel=0.01)

@@ -279,7 +279,7 @@ def fit(
                                       max_memory, max_time), values)
                    for path, values in zip(data, own, strict=True)]
         measured = records[0].frf
-        result = fit_model(design, records if len(records) > 1 else measured, names,
+        result = fit_model(design, records if len(records) > 1 or own[0] else measured, names,
                            bounds=limits, bands=band_list, use_coherence=coherence,
                            objective=objective, multistart=multistart)
         modal = modal_fit(measured, max(1, len(result.measured_peaks_hz)),
