@@ -135,16 +135,15 @@ def linear_range(model: LinearModel, theta0: float, band_hz: tuple[float, float]
     grid = np.unique(np.concatenate([grid, f_modes[(f_modes >= f_lo) & (f_modes <= f_hi)]]))
     units = np.unique(np.linspace(1, model.units, min(model.units, SAMPLED_UNITS))
                       .round().astype(int))
-    dc = np.array([0.0])
+    grid = np.concatenate(([0.0], grid))  # DC first, then the band: one response per unit
     peak, where, dc_gain = 0.0, f_lo, 0.0
     for unit in units:
         h = np.abs(frequency_response(model, grid, output=f"phi_{unit}",
                                       markers=False).response[0])
-        k = int(np.argmax(h))
+        dc_gain = max(dc_gain, float(h[0]))
+        k = 1 + int(np.argmax(h[1:]))
         if h[k] > peak:
             peak, where = float(h[k]), float(grid[k])
-        dc_gain = max(dc_gain, float(np.abs(frequency_response(
-            model, dc, output=f"phi_{unit}", markers=False).response[0, 0])))
     return LinearRange(rotation_limit(theta0), dc_gain, max(peak, dc_gain), where,
                        (float(f_lo), float(f_hi)))
 

@@ -27,13 +27,12 @@ from scipy.stats import t as student_t
 from cellact.analysis.frequency import frequency_response
 from cellact.analysis.modes import analyze_modes
 from cellact.analysis.stabilization import stabilization_diagram
-from cellact.analysis.tune import Target, match_frequencies
+from cellact.analysis.tune import Target, match_frequencies, starts_and_bounds
 from cellact.design.chain import Design
 from cellact.design.paths import resolve_parameter, with_values
 from cellact.dynamics.formulations import linearize
 from cellact.errors import DesignError, ModelError
 from cellact.measure.records import FRFRecord
-from cellact.statics.lumped import value_in_use
 
 __all__ = ["FitResult", "FitRecord", "fit_model", "peak_weights", "resolve_parameter", "LOCAL_RUNS",
            "ALTERNATIVE_COST", "SCREEN_EVALUATIONS"]
@@ -160,16 +159,7 @@ def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: 
         peaks_of.append(peaks)
     if sum(np.count_nonzero(w) for w in weights) <= len(keys):
         raise ModelError("fit: too few weighted frequencies for the parameters")
-    x0, lo, hi = [], [], []
-    bounds = dict(bounds or {})
-    for key in keys:
-        value = value_in_use(design, key)
-        if value is None or value <= 0:
-            raise DesignError(f"--fit {key}: needs a positive starting value in the design")
-        b = bounds.get(key, (value / 20, value * 20))
-        x0.append(float(value))
-        lo.append(b[0])
-        hi.append(b[1])
+    x0, lo, hi = starts_and_bounds(design, keys, bounds, 20.0, "--fit")
     sws = [np.sqrt(w) for w in weights]
 
     def models(logx: NDArray[np.float64]) -> list[NDArray[np.complex128]]:

@@ -26,10 +26,10 @@ from typing import Any
 import numpy as np
 from scipy.optimize import least_squares
 
+from cellact.analysis.tune import starts_and_bounds
 from cellact.design.chain import Design
 from cellact.design.paths import resolve_parameter, with_values
 from cellact.errors import DesignError, ModelError
-from cellact.statics.lumped import value_in_use
 from cellact.statics.performance import analyze_statics
 
 __all__ = ["MEASURABLES", "StaticMeasurement", "StaticFitResult", "fit_statics"]
@@ -106,15 +106,7 @@ def fit_statics(design: Design, measurements: Sequence[StaticMeasurement],
     keys = [resolve_parameter(design, p) for p in parameters]
     if len(set(keys)) != len(keys):
         raise DesignError("fit-statics: a value is named twice")
-    x0, lo, hi = [], [], []
-    for key in keys:
-        value = value_in_use(design, key)
-        if value is None or value <= 0:
-            raise DesignError(f"--fit {key}: needs a positive starting value in the design")
-        b = (bounds or {}).get(key, (value / 100, value * 100))
-        x0.append(float(value))
-        lo.append(b[0])
-        hi.append(b[1])
+    x0, lo, hi = starts_and_bounds(design, keys, bounds, 100.0, "--fit")
     y = np.array([m.value for m in measurements])
     rel = np.array([m.sigma / m.value for m in measurements])
 

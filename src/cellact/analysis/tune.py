@@ -26,7 +26,8 @@ from cellact.statics.lumped import value_in_use
 from cellact.statics.performance import analyze_statics
 from cellact.units import parse_number, parse_quantity
 
-__all__ = ["Target", "TuneResult", "parse_target", "tune", "match_frequencies"]
+__all__ = ["Target", "TuneResult", "parse_target", "tune", "match_frequencies",
+           "starts_and_bounds"]
 
 _TARGET = re.compile(r"^\s*(mode|zero)\s*(\d+)\s*=\s*(.+)$")
 
@@ -123,18 +124,7 @@ def tune(design: Design, targets: Sequence[Target], free: Sequence[str],
     for key in bounds:
         if key not in free:
             raise DesignError(f"--bounds {key}: not one of the --free values")
-    x0, lo, hi = [], [], []
-    for key in free:
-        _, spec = field_at(design, key)
-        value = value_in_use(design, key)
-        if spec.role not in ("quantity", "number") or value is None or value <= 0:
-            raise DesignError(f"--free {key}: expected a positive numeric design value")
-        b = bounds.get(key, (value / 10, value * 10))
-        if not 0 < b[0] < b[1]:
-            raise DesignError(f"--bounds {key}: expected 0 < low < high")
-        x0.append(float(value))
-        lo.append(b[0])
-        hi.append(b[1])
+    x0, lo, hi = starts_and_bounds(design, free, bounds, 10.0, "--free")
     goal = np.array([t.frequency_hz for t in targets])
     sol = match_frequencies(design, targets, free, x0, lo, hi, formulation, limits=True)
 
@@ -170,6 +160,34 @@ def tune(design: Design, targets: Sequence[Target], free: Sequence[str],
     )
 
 
+
+
+def starts_and_bounds(design: Design, keys: Sequence[str],
+                      bounds: Mapping[str, tuple[float, float]] | None, factor: float,
+                      option: str) -> tuple[list[float], list[float], list[float]]:
+    """The starting value (the one in use, :func:`cellact.statics.lumped.value_in_use`) and
+    the bounds of each value an inverse problem solves for: given, or ``factor`` below and
+    above the start.
+
+    Raises
+    ------
+    DesignError
+        For a value that is not numeric or not positive, or bounds not 0 < low < high.
+    """
+    x0, lo, hi = [], [], []
+    for key in keys:
+        _, spec = field_at(design, key)
+        value = value_in_use(design, key)
+        if spec.role not in ("quantity", "number") or value is None or value <= 0:
+            raise DesignError(f"{option} {key}: needs a positive numeric starting value in "
+                              "the design")
+        b = (bounds or {}).get(key, (value / factor, value * factor))
+        if not 0 < b[0] < b[1]:
+            raise DesignError(f"--bounds {key}: expected 0 < low < high")
+        x0.append(float(value))
+        lo.append(float(b[0]))
+        hi.append(float(b[1]))
+    return x0, lo, hi
 
 
 def match_frequencies(design: Design, targets: Sequence[Target], free: Sequence[str],

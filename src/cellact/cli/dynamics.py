@@ -37,13 +37,6 @@ BiasOpt = Annotated[str, typer.Option("--bias", help='DC bias voltage of the ope
                                                      'e.g. "50 V".')]
 
 
-def option_quantity(raw: str, kind: str, option: str, unit: str = "") -> float:
-    """An option's value with its unit, in SI (:func:`cellact.cli.common.quantity`): a bare
-    number is refused, as everywhere. ``unit`` names the usual unit for the message's
-    example only; it is never assumed."""
-    return quantity(raw, kind, option)
-
-
 def _bias(design, text: str) -> float:  # noqa: ANN001
     """``--bias``: a DC operating point within the stack's limits."""
     return check_voltage(design, quantity(text, "voltage", "--bias"), "--bias")
@@ -199,8 +192,8 @@ def simulate(
     series_t = tx.file(output_file, "-o", (".csv", ".nc"))
     figure_t = tx.file(figure, "--figure", FIGURE_SUFFIXES)
     design = read_design(file, set_)
-    length = option_quantity(duration, "time", "--duration", "s")
-    rate = option_quantity(sample_rate, "frequency", "--sample-rate", "Hz")
+    length = quantity(duration, "time", "--duration")
+    rate = quantity(sample_rate, "frequency", "--sample-rate")
     if not (length > 0 and rate > 0):
         raise DesignError(f"--duration {duration} and --sample-rate {sample_rate}: expected "
                           "positive values")
@@ -219,21 +212,20 @@ def simulate(
                                  output_file.suffix.lower() == ".csv"), max_memory, max_time)
     drive_note = ""
     if input in DRIVES:
-        level = None if amplitude is None else option_quantity(amplitude, "voltage",
-                                                                "--amplitude", "V")
+        level = None if amplitude is None else quantity(amplitude, "voltage",
+                                                                "--amplitude")
         drive = drive_signal(
             design, input, length, amplitude=level,
-            frequency=option_quantity(frequency, "frequency", "--frequency", "Hz"),
-            offset=option_quantity(offset, "voltage", "--offset", "V"),
-            band_hz=(option_quantity(chirp_start, "frequency", "--chirp-start", "Hz"),
-                     option_quantity(chirp_end, "frequency", "--chirp-end", "Hz")),
-            v_min=option_quantity(vmin, "voltage", "--vmin", "V"),
-            v_max=None if vmax is None else option_quantity(vmax, "voltage", "--vmax", "V"),
+            frequency=quantity(frequency, "frequency", "--frequency"),
+            offset=quantity(offset, "voltage", "--offset"),
+            band_hz=(quantity(chirp_start, "frequency", "--chirp-start"),
+                     quantity(chirp_end, "frequency", "--chirp-end")),
+            v_min=quantity(vmin, "voltage", "--vmin"),
+            v_max=None if vmax is None else quantity(vmax, "voltage", "--vmax"),
             sweep=sweep)
         signal, drive_note = drive.signal, drive.note
     else:
         signal = _read_signal(Path(input))
-    names = [s.strip() for s in outputs.split(",") if s.strip()]
     _check_signal(design, signal, length, rate, input)
     with tx:
         with Progress(TextColumn("simulate"), BarColumn(), TimeElapsedColumn(), console=err,
@@ -321,4 +313,4 @@ def _write_simulation(sim, tmp: Path, suffix: str) -> None:  # noqa: ANN001
                 w.writerow([f"{x:.10g}" for x in row])
 
 
-__all__ = ["modes", "bode", "simulate", "option_quantity"]
+__all__ = ["modes", "bode", "simulate"]

@@ -220,13 +220,11 @@ def _damping_rows(design: Design, keys: bool) -> list[tuple[str, ...]]:
 
 def _lumped(design: Design) -> Any:
     """The outermost rhombus' k_x, k_y, f0/V in use and derived; ``None`` when the
-    outermost layer is lumped or the derivation is not available."""
+    outermost layer is lumped."""
     if not isinstance(design.outermost, RhombusLayer):
         return None
-    try:
-        from cellact.statics.lumped import lumped_elements
-    except ImportError:  # pragma: no cover - an older statics
-        return None
+    from cellact.statics.lumped import lumped_elements
+
     return lumped_elements(design)
 
 
