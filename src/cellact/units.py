@@ -86,6 +86,9 @@ KINDS: dict[str, Kind] = {
                                "N*m*s/rad", "N*mm*s/rad"),
     "displacement_per_volt": Kind("a displacement per volt", "[length]/[voltage]", "m/V",
                                   "nm/V"),
+    "capacitance": Kind("a capacitance", "[capacitance]", "F", "uF"),
+    "quadratic_damping": Kind("a quadratic drag coefficient", "[force]*[time]^2/[length]^2",
+                              "N*s^2/m^2", "N*s^2/m^2"),
 }
 
 

@@ -24,6 +24,7 @@ from cellact.design.chain import Chain, Design, Layer
 from cellact.design.drive import Damping, Drive
 from cellact.design.fields import MAX_COUNT, Spec, specs
 from cellact.design.flexure import FlexureHinge
+from cellact.design.hysteresis import StackHysteresis
 from cellact.design.load import LOAD_KINDS
 from cellact.design.lumped import LumpedUnit
 from cellact.design.rhombus import RhombusLayer
@@ -75,6 +76,7 @@ _TOP_KEYS = ("name", "description", "reference", *_TOP_PARTS)
 _PART_TYPES: dict[tuple[type, str], type] = {
     (RhombusLayer, "flexure"): FlexureHinge,
     (RhombusLayer, "corner_flexure"): FlexureHinge,
+    (PZTStack, "hysteresis"): StackHysteresis,
 }
 
 

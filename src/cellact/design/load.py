@@ -44,8 +44,11 @@ class FlappingWingLoad:
     coupling_mass: float = quantity("mass", "coupling mass on link 4", "m_c")
     wing_mass: float = quantity("mass", "moving wing mass", "m_w")
     wing_stiffness: float = quantity("stiffness", "wing spring", "k_w")
-    wing_damping: float = quantity("damping", "wing damper (optional)", "b_w",
-                                   check="nonnegative", default=0.0)
+    wing_damping: float = quantity("damping", "wing damper, the linear aerodynamic drag "
+                                   "(optional)", "b_w", check="nonnegative", default=0.0)
+    wing_drag: float = quantity("quadratic_damping", "quadratic aerodynamic drag of the wing, "
+                                "force c_2 |v| v on its velocity (optional)", "c_2",
+                                check="nonnegative", default=0.0)
     lever: float = _lever()
 
     def __post_init__(self) -> None:

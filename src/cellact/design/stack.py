@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from cellact.design.fields import Spec, check_fields, quantity
+from cellact.design.fields import Spec, check_fields, number, part, quantity
+from cellact.design.hysteresis import StackHysteresis
 
 __all__ = ["PZTStack"]
 
@@ -44,18 +45,28 @@ class PZTStack:
     mass: float | None = quantity("mass", "mass of one stack (optional)", default=None)
     length: float | None = quantity("length", "length along its axis (optional, for its strain)",
                                     default=None)
+    capacitance: float | None = quantity(
+        "capacitance", "free (low-frequency) capacitance of one stack, from its datasheet "
+        "(optional; needed for the electrical port)", "C_p", default=None)
+    dielectric_loss_tangent: float = number("dielectric loss tangent tan δ_e (default 0)",
+                                            "tan δ_e", default=0.0)
+    mechanical_loss_tangent: float = number("mechanical loss tangent tan δ_m (default 0)",
+                                            "tan δ_m", default=0.0)
+    hysteresis: StackHysteresis | None = part(
+        "Prandtl-Ishlinskii hysteresis between voltage and free displacement (optional "
+        "[stack.hysteresis] table)", default=None)
 
     def __post_init__(self) -> None:
         check_fields(self)
 
     @classmethod
     def from_films(cls, stiffness: float, film_count: int, d33: float, max_voltage: float,
-                   mass: float | None = None, length: float | None = None) -> PZTStack:
-        """A stack from its stiffness k_pzt, film count N_film and d33 (eq. 3)."""
+                   **others: object) -> PZTStack:
+        """A stack from its stiffness k_pzt, film count N_film and d33 (eq. 3); ``others``
+        are the remaining fields (mass, length, capacitance, ...)."""
         beta = film_count * d33
-        return cls(blocked_force=stiffness * beta * max_voltage,
-                   free_displacement=beta * max_voltage, max_voltage=max_voltage,
-                   mass=mass, length=length)
+        return cls(blocked_force=stiffness * beta * max_voltage,  # type: ignore[arg-type]
+                   free_displacement=beta * max_voltage, max_voltage=max_voltage, **others)
 
     @property
     def stiffness(self) -> float:
