@@ -6,8 +6,8 @@ process, with the ratio — and prints them in one table with the machine they r
 Exit status 1 when a target is missed.
 
 ``python benchmarks/run.py [MODULE ...]`` runs only the named modules (``startup``,
-``design_space``, ``long_chains``); ``--zarr-designs N`` sets the size of the Zarr runs
-(default 10⁸).
+``design_space``, ``long_chains``, ``identification``); ``--zarr-designs N`` sets the size
+of the Zarr runs (default 10⁸).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from common import Row  # noqa: E402
 
-MODULES = ("startup", "design_space", "long_chains")
+MODULES = ("startup", "design_space", "long_chains", "identification")
 
 
 def machine() -> str:

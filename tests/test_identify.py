@@ -29,10 +29,12 @@ FS = 2000.0
 
 @pytest.fixture(scope="module")
 def synthetic():
-    """The experiment's chirp (0.3-500 Hz, 0-50 V) through the model with known k_x, k_y,
-    sampled at 2 kHz, with 2 µm of sensor noise, a 0.4 mm offset and 1 µm resolution."""
+    """The experiment's chirp (0.3-500 Hz) at 0-10 V through the model with known k_x, k_y,
+    sampled at 2 kHz, with 2 µm of sensor noise, a 0.4 mm offset and 1 µm resolution. (At the
+    paper's 0-50 V the linear model swings 7.4 mm from rest, past the 3.6 mm to flat: a
+    record of that would be snap-through, and fit refuses it, test_snap_through_refused.)"""
     true = designs.load("paper_prototype", [*SETS, "layer2.k_x=15 N/mm", "layer2.k_y=3.5 N/mm"])
-    sim = simulate(true, chirp(8.0, 0.3, 500.0, 0.0, 50.0), 8.0, FS, linear=True)
+    sim = simulate(true, chirp(8.0, 0.3, 500.0, 0.0, 10.0), 8.0, FS, linear=True)
     rng = np.random.default_rng(7)
     y = sim.linear["output"] + 0.4e-3 + rng.normal(0.0, 2e-6, len(sim.time))
     y = np.round(y / 1e-6) * 1e-6
@@ -447,3 +449,23 @@ def test_cli_fit_in_every_format(cli, tmp_path, synthetic, fmt):
 
     fitted = load_design(out)
     assert fitted.layers[1].k_x == pytest.approx(TRUE["layer2.k_x"], rel=0.03)
+
+
+def test_snap_through_refused(cli, tmp_path, synthetic):
+    """The same record scaled to the paper's 0-50 V swings past flat: fit and report refuse
+    it with the reason and no output; --insist fits it."""
+    t, v, y = synthetic
+    data = tmp_path / "snap.csv"
+    _csv(data, t, 5 * v, 5 * (y - 0.4e-3) + 0.4e-3)
+    run = cli("fit", "paper_prototype", str(data), "--set", "damping.ratio=0.03",
+              "--segment", "2 s", "-o", str(tmp_path / "f.toml"))
+    assert run.code == 2
+    assert "from rest to flat: the record shows snap-through" in run.stderr
+    assert "--insist" in run.stderr and len(run.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "f.toml").exists()
+    run = cli("report", "paper_prototype", "--data", str(data), "-o", str(tmp_path / "r"))
+    assert run.code == 2 and "snap-through" in run.stderr
+    assert not (tmp_path / "r").exists()
+    run = cli("fit", "paper_prototype", str(data), "--set", "damping.ratio=0.03",
+              "--segment", "2 s", "--insist", "--multistart", "0", "--bootstrap", "0")
+    assert "snap-through" not in run.stderr

@@ -53,7 +53,7 @@ def test_figures_and_tables_are_numbered_and_listed():
     page = _page("paper_prototype")
     figures = re.findall(r"<b>Figure (\d+)\.</b>", page)
     tables = re.findall(r"<b>Table (\d+)\.</b>", page)
-    assert figures == [str(k) for k in range(1, len(figures) + 1)] and len(figures) == 5
+    assert figures == [str(k) for k in range(1, len(figures) + 1)] and len(figures) == 7
     assert tables == [str(k) for k in range(1, len(tables) + 1)] and len(tables) > 10
     nav = page[page.index("<nav"):page.index("</nav>")]
     assert "2.3 Against the paper's prototype" in nav  # subsections in the contents
@@ -79,7 +79,7 @@ def test_the_inputs_are_embedded(report_dir):
 def test_report_summary(report_dir):
     summary = json.loads((report_dir / "summary.json").read_text())
     assert summary["sections"] == ["design", "statics", "modes", "frequency_response",
-                                   "chirp_response"]
+                                   "chirp_response", "power"]
     assert set(summary["not_shown"]) == {"Load and resonance tuning", "Wing-position servo",
                                          "Resonant drive", "Identification from measurements"}
     assert summary["design"]["name"] == "paper prototype"
@@ -87,7 +87,8 @@ def test_report_summary(report_dir):
     assert summary["statics"]["free_displacement"]["kinematic"] == pytest.approx(
         2.50764867097e-3, rel=1e-10)
     assert {f["name"] for f in summary["figures"]} == {
-        "rhombus_layer2", "stroke_voltage", "mode_shapes", "bode", "chirp_response"}
+        "rhombus_layer2", "stroke_voltage", "mode_shapes", "bode", "chirp_response",
+        "admittance", "power"}
     assert summary["modes"]["derived"]["natural_frequencies_hz"] == pytest.approx(
         summary["modes"]["paper"]["natural_frequencies_hz"], rel=1e-10)
     assert summary["modes"]["paper"]["zeros_hz"] == pytest.approx([134.7345], rel=1e-5)

@@ -100,6 +100,17 @@ Measured data and fits
 - ``FRFRecord``: a measured frequency response with its coherence.
 - ``fit_model``: weighted least squares of design values to a measured FRF.
 - ``FitResult``: what `fit_model` returns.
+- ``fit_hysteresis``: a Prandtl–Ishlinskii hysteresis fitted to a measured quasi-static loop.
+
+The stack as a transducer
+-------------------------
+- ``electrical_port``: the stack's electrical port of a linear model: charge per coordinate, C0.
+- ``ElectricalPort``: what `electrical_port` returns.
+- ``analyze_impedance``: the admittance Y(jω), short- and open-circuit frequencies, couplings.
+- ``ImpedanceResult``: what `analyze_impedance` returns.
+- ``analyze_power``: amplifier power, load power, efficiency and W/kg at a drive.
+- ``PowerResult``: what `analyze_power` returns.
+- ``PIOperator``: the Prandtl–Ishlinskii hysteresis operator and its exact inverse.
 
 Control
 -------
@@ -149,6 +160,10 @@ __all__ = [
     "evaluate", "parse_axis", "sweep", "parse_tolerance", "sample", "parse_target", "tune",
     # measured data and fits
     "read_record", "estimate_frf", "TimeRecord", "FRFRecord", "fit_model", "FitResult",
+    "fit_hysteresis",
+    # the stack as a transducer
+    "electrical_port", "ElectricalPort", "analyze_impedance", "ImpedanceResult",
+    "analyze_power", "PowerResult", "PIOperator",
     # control
     "parse_compensator", "analyze_loop", "design_compensator", "servo_step",
     # errors
@@ -210,6 +225,15 @@ _SOURCES: dict[str, str] = {
     "FRFRecord": "cellact.measure.records",
     "fit_model": "cellact.analysis.fit",
     "FitResult": "cellact.analysis.fit",
+    "fit_hysteresis": "cellact.analysis.hysteresis_fit",
+    # the stack as a transducer
+    "electrical_port": "cellact.dynamics.electromechanics",
+    "ElectricalPort": "cellact.dynamics.electromechanics",
+    "analyze_impedance": "cellact.analysis.impedance",
+    "ImpedanceResult": "cellact.analysis.impedance",
+    "analyze_power": "cellact.analysis.power",
+    "PowerResult": "cellact.analysis.power",
+    "PIOperator": "cellact.dynamics.hysteresis",
     # control
     "parse_compensator": "cellact.design.compensator",
     "analyze_loop": "cellact.analysis.servo",
@@ -263,7 +287,10 @@ if TYPE_CHECKING:
     from cellact.analysis.design_space import evaluate
     from cellact.analysis.fit import FitResult, fit_model
     from cellact.analysis.frequency import FrequencyResponse, frequency_response, log_grid
+    from cellact.analysis.hysteresis_fit import fit_hysteresis
+    from cellact.analysis.impedance import ImpedanceResult, analyze_impedance
     from cellact.analysis.modes import ModesResult, analyze_modes
+    from cellact.analysis.power import PowerResult, analyze_power
     from cellact.analysis.sample import parse_tolerance, sample
     from cellact.analysis.servo import analyze_loop, design_compensator
     from cellact.analysis.signals import chirp, sampled, sine, step
@@ -281,7 +308,9 @@ if TYPE_CHECKING:
     from cellact.design.rhombus import RhombusLayer
     from cellact.design.servo import Servo
     from cellact.design.stack import PZTStack
+    from cellact.dynamics.electromechanics import ElectricalPort, electrical_port
     from cellact.dynamics.formulations import chain_model, linearize
+    from cellact.dynamics.hysteresis import PIOperator
     from cellact.dynamics.linear import LinearModel
     from cellact.errors import (
         BackendError,

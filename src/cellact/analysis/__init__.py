@@ -18,6 +18,9 @@ Submodules (imported where used, so that ``import cellact.analysis`` is cheap):
 - ``stabilization``: poles of a measured FRF by LSCF, and the stabilization diagram;
 - ``record_checks``: whether a measured record can be fitted by the linear model;
 - ``static_fit``: design values that reproduce a measured stroke and blocked force;
+- ``impedance``: the electrical admittance of the actuator, its resonances and couplings;
+- ``power``: amplifier power, power into the load, efficiency and power density;
+- ``hysteresis_fit``: a Prandtl–Ishlinskii hysteresis fitted to a measured loop;
 - ``budget``: the memory and time a run would take, from its sizes, before it runs;
 - ``paper_check``: what the paper's printed frequencies would require of a model;
 - ``wing_mass``: the resonance-tuning study with the wing mass changed.
@@ -25,4 +28,5 @@ Submodules (imported where used, so that ``import cellact.analysis`` is cheap):
 
 __all__ = ["modes", "frequency", "simulate", "signals", "excitation", "design_space", "sweep",
            "sample", "tune", "servo", "closed_loop", "fit", "modal_fit", "stabilization",
-           "record_checks", "static_fit", "paper_check", "wing_mass", "budget"]
+           "record_checks", "static_fit", "impedance", "power", "hysteresis_fit", "paper_check",
+           "wing_mass", "budget"]

@@ -3,7 +3,11 @@ phase-locked loop that drives the loaded actuator at resonance (Sec. V-B, V-C).
 
 The servo runs about a bias voltage (default V_max/2: the stack only pushes one way), from
 the nonlinear static equilibrium there; the controller acts on the error of the chosen
-output from its value at that equilibrium, and the voltage is clipped to 0..V_max.
+output from its value at that equilibrium, and the voltage is clipped to 0..V_max. A stack
+with hysteresis (``[stack.hysteresis]``) puts its Prandtl–Ishlinskii operator and creep
+between that voltage and the force source; with ``compensate`` the controller's command is
+the desired effective voltage and the exact inverse operator maps it to the voltage
+(``docs/hysteresis.md``, "In the servo loop").
 """
 
 from __future__ import annotations
@@ -25,10 +29,13 @@ from cellact.design.compensator import Rational
 from cellact.design.paths import with_values
 from cellact.dynamics.chain import ChainModel
 from cellact.dynamics.formulations import chain_model, linearize
+from cellact.dynamics.hysteresis import StackTransducer, stack_transducer
+from cellact.dynamics.linear import LinearModel
 from cellact.errors import ModelError
 
-__all__ = ["ServoRun", "servo_step", "ResonantDrive", "resonant_drive", "cycle_amplitudes",
-           "CYCLES"]
+__all__ = ["ServoRun", "servo_step", "TrackingError", "tracking_error", "reversal_approach",
+           "ResonantDrive",
+           "resonant_drive", "cycle_amplitudes", "CYCLES"]
 
 Array = NDArray[np.float64]
 
@@ -70,13 +77,67 @@ class ServoRun:
     linear_step: StepMetrics | None
     bias_voltage: float
     warnings: tuple[str, ...]
+    #: whether the stack's hysteresis was in the loop, and its inverse before the plant
+    hysteresis: bool = False
+    compensated: bool = False
+    #: V_eff = y/β the force source saw (eq. H13), V; None without hysteresis
+    effective_voltage: Array | None = None
+
+
+@dataclass(frozen=True)
+class TrackingError:
+    """The error r − y of a closed-loop step after a time: RMS and largest (m), and the
+    final error (m, the last sample)."""
+
+    after_s: float
+    rms: float
+    max: float
+    final: float
+
+
+def tracking_error(run: ServoRun, after: float | None = None) -> TrackingError:
+    """The tracking error of a step after ``after`` s (default: the linear model's settling
+    time, when the loop without hysteresis is within 2 % of the step)."""
+    if after is None:
+        after = run.linear_step.settling_time_s if run.linear_step is not None else 0.0
+        after = after if math.isfinite(after) else 0.0
+    late = run.time >= after
+    if not np.any(late):
+        raise ModelError(f"tracking error after {after:g} s: the run ends at "
+                         f"{run.time[-1]:g} s")
+    e = run.reference - run.output[late]
+    return TrackingError(float(after), float(np.sqrt(np.mean(e**2))),
+                         float(np.max(np.abs(e))), float(e[-1]))
+
+
+def reversal_approach(design: Design, reference: float, input: str = "force",
+                      output: str = "output", bias_voltage: float | None = None) -> float:
+    """The ``approach`` of :func:`servo_step` that makes a step of ``reference`` start on a
+    reversal of the stack's voltage: V_max when the step raises the voltage (the stack came
+    down to the bias), 0 V when it lowers it (the stack came up the loading curve)."""
+    v_max = design.stack.max_voltage
+    bias = v_max / 2 if bias_voltage is None else bias_voltage
+    sign = plant_sign(plant(linearize(design, bias_voltage=bias), "voltage", output))
+    return v_max if sign * reference > 0 else 0.0
 
 
 def servo_step(design: Design, compensator: Rational | Sequence[Rational], reference: float,
                duration: float, sample_rate: float = 2000.0, input: str = "force",
                output: str = "output", bias_voltage: float | None = None,
-               rtol: float = 1e-7) -> ServoRun:
-    """A step of ``reference`` (m) in the output, closed through the nonlinear model."""
+               rtol: float = 1e-7, compensate: bool = False,
+               approach: float | None = None) -> ServoRun:
+    """A step of ``reference`` (m) in the output, closed through the nonlinear model.
+
+    With the stack's hysteresis (``design.stack.hysteresis``) the voltage passes through
+    its PI operator and creep (eqs. H2, H9, H13) before the force source, stepped inside the
+    integration (:func:`_hysteretic_step`); ``compensate`` puts the exact inverse (eqs.
+    H5-H7, with the creep's state subtracted) before the plant, so that the controller
+    commands the effective voltage. ``approach`` is the voltage the stack came from to the
+    bias, which sets the operators' memory: None, from the demagnetised state at 0 V along
+    the initial loading curve (eq. H3); the stack's maximum, down the major loop's falling
+    branch, so that a step raising the voltage starts on a reversal, where the slope of the
+    loop is least (w_0). Without hysteresis ``compensate`` and ``approach`` change nothing.
+    """
     model = chain_model(design)
     v_max = design.stack.max_voltage
     bias = v_max / 2 if bias_voltage is None else bias_voltage
@@ -94,6 +155,14 @@ def servo_step(design: Design, compensator: Rational | Sequence[Rational], refer
     n = model.ndof
     c_lin = _damping(design, model)
     per_volt = 1.0 if input == "voltage" else 1.0 / f_per_v
+    transducer = stack_transducer(design.stack)
+    t = np.linspace(0.0, duration, int(round(duration * sample_rate)) + 1)
+    if transducer is not None:
+        if approach is not None and not 0 <= approach <= v_max:
+            raise ModelError(f"approach {approach:g} V: expected 0 V to {v_max:g} V")
+        return _hysteretic_step(design, model, transducer, c_sys, lin_model, reference, t,
+                                input, output, bias, rtol, compensate, c_lin, per_volt,
+                                approach)
 
     def volts(x: Array, xc: Array) -> float:
         e = reference - (x[k] - y0)
@@ -109,7 +178,6 @@ def servo_step(design: Design, compensator: Rational | Sequence[Rational], refer
         return np.concatenate((zd, model.accelerations(z, zd, f_per_v * v, extra),
                                ac @ xc + bc[:, 0] * e))
 
-    t = np.linspace(0.0, duration, int(round(duration * sample_rate)) + 1)
     s0 = np.concatenate((x0, np.zeros(ac.shape[0])))
     scale = max(abs(reference), 1e-9)
     atol = np.concatenate((np.full(n, rtol * scale), np.full(n, rtol * scale * 1e3),
@@ -120,6 +188,13 @@ def servo_step(design: Design, compensator: Rational | Sequence[Rational], refer
         raise ModelError(f"closed-loop simulation failed: {info['message']}")
     y = sol[:, k] - y0
     v = np.array([volts(s[:2 * n], s[2 * n:]) for s in sol])
+    return _run(t, reference, y, v, None, v_max, c_sys, lin_model, input, output, bias, False)
+
+
+def _run(t: Array, reference: float, y: Array, v: Array, v_eff: Array | None, v_max: float,
+         c_sys: control.StateSpace, lin_model: LinearModel, input: str, output: str,
+         bias: float, compensated: bool) -> ServoRun:
+    """The run's result beside the linear prediction (without hysteresis)."""
     saturated = float(np.mean((v <= 0.0) | (v >= v_max)))
     closed = control.feedback(control.series(c_sys, plant(lin_model, input, output)), 1)
     y_lin = reference * np.asarray(control.step_response(closed, T=t).outputs).ravel()
@@ -135,7 +210,107 @@ def servo_step(design: Design, compensator: Rational | Sequence[Rational], refer
             return None
 
     return ServoRun(t, reference, y, y_lin, v, saturated, metrics(y), metrics(y_lin), bias,
-                    tuple(warnings))
+                    tuple(warnings), v_eff is not None, compensated, v_eff)
+
+
+def _hysteretic_step(design: Design, model: ChainModel, tr: StackTransducer,
+                     c_sys: control.StateSpace, lin_model: LinearModel, reference: float,
+                     t: Array, input: str,
+                     output: str, bias: float, rtol: float, compensate: bool,
+                     c_lin: object, per_volt: float, approach: float | None) -> ServoRun:
+    """The closed-loop step with the PI operator and creep in the loop (eqs. H2, H9, H13).
+
+    The play operators' state z is stepped per accepted step of LSODA (scipy's
+    ``solve_ivp`` stepper of the method ``odeint`` uses without hysteresis): within a step
+    the right-hand side sees F_r = clip(z_n, v − r, v + r) with the memory z_n of the step's
+    start, exact while v is monotone over the step, and continuous in the state, so that
+    the error control sees a Lipschitz right-hand side; after the step z_{n+1} =
+    clip(z_n, v_{n+1} − r, v_{n+1} + r), which leaves the right-hand side at the step's end
+    unchanged (no jump in the method's history). Steps are at most the output's sample
+    interval, so that the memory is updated at least once a sample and a reversal within a
+    step (whose excursion the frozen memory misses) stays below the motion of one sample.
+    The creep modes (eq. H9) are ODE states
+    driven by the PI output. Starting state: the operators loaded from zero to the bias
+    (eq. H3) or through ``approach`` to the bias, the creep at rest, the chain at the
+    static equilibrium of V_eff(bias).
+    With ``compensate`` the command is the effective voltage about V_eff(bias), and the
+    voltage is the inverse operator's output, from the state matching z_n (eq. H7), at
+    β × command − creep: V_eff then equals the command exactly while the voltage is within
+    its limits, and the two memories stay matched after a saturation.
+    """
+    from scipy.integrate import LSODA
+
+    op, beta = tr.operator, tr.beta
+    inv = op.inverse() if compensate else None
+    v_max = design.stack.max_voltage
+    f_per_v = model.p.drive_sign * model.p.force_per_volt
+    ac, bc, cc, dc = (np.asarray(x, dtype=float) for x in (c_sys.A, c_sys.B, c_sys.C, c_sys.D))
+    nc = ac.shape[0]
+    z_rest = op.initial_state(bias) if approach is None else \
+        op.step(op.initial_state(approach), bias)
+    y_rest = op.output(z_rest)
+    v_eff0 = y_rest / beta
+    creep = tr.creep(max(float(t[-1]), tr.creep_time)) if tr.creep_gamma else None
+    taus = np.zeros(0) if creep is None else creep.taus
+    gains = np.zeros(0) if creep is None else tr.creep_gamma * creep.gains
+    n = model.ndof
+    k = _index(model, output)
+    x0 = _rest_state(model, f_per_v * v_eff0)
+    y0 = x0[k]
+    command0 = v_eff0 if compensate else bias
+    memory = {"z": z_rest, "zi": op.inverse_state(z_rest)}
+
+    def drive(s: Array) -> tuple[float, float, float]:
+        """(voltage, PI output, creep) at a state, with the memory of the step's start."""
+        e = reference - (s[k] - y0)
+        xc = s[2 * n:2 * n + nc]
+        u = float((cc @ xc)[0] + dc[0, 0] * e) if nc else float(dc[0, 0] * e)
+        command = command0 + u * per_volt
+        c = float(gains @ (s[2 * n + nc:] - y_rest)) if len(gains) else 0.0
+        v = command if inv is None else inv.output(inv.step(memory["zi"], beta * command - c))
+        v = min(max(v, 0.0), v_max)
+        return v, op.output(op.step(memory["z"], v)), c
+
+    def rhs(time: float, s: Array) -> Array:
+        _, y_pi, c = drive(s)
+        z, zd = s[:n], s[n:2 * n]
+        extra = None if c_lin is None else c_lin @ zd  # type: ignore[operator]
+        e = reference - (z[k] - y0)
+        acc = model.accelerations(z, zd, f_per_v * (y_pi + c) / beta, extra)
+        return np.concatenate((zd, acc, ac @ s[2 * n:2 * n + nc] + bc[:, 0] * e,
+                               (y_pi - s[2 * n + nc:]) / taus))
+
+    s0 = np.concatenate((x0, np.zeros(nc), np.full(len(taus), y_rest)))
+    scale = max(abs(reference), 1e-9)
+    atol = np.concatenate((np.full(n, rtol * scale), np.full(n, rtol * scale * 1e3),
+                           np.full(nc, 1e-12), np.full(len(taus), rtol * scale)))
+    solver = LSODA(rhs, 0.0, s0, float(t[-1]), rtol=rtol, atol=atol,
+                   max_step=float(t[1] - t[0]) if len(t) > 1 else np.inf)
+    states = np.empty((len(t), len(s0)))
+    volts, v_eff = np.empty(len(t)), np.empty(len(t))
+    states[0] = s0
+    volts[0], y_pi, c = drive(s0)
+    v_eff[0] = (y_pi + c) / beta
+    done, steps = 1, 0
+    while done < len(t):
+        message = solver.step() if solver.status == "running" else "stopped early"
+        steps += 1
+        if solver.status == "failed" or message or steps > 2_000_000:
+            raise ModelError(f"closed-loop simulation failed near t = {solver.t:.4g} s: "
+                             f"{message or 'too many steps'}")
+        end = done + int(np.searchsorted(t[done:], solver.t, side="right"))
+        if end > done:
+            dense = solver.dense_output()
+            for i in range(done, end):
+                states[i] = dense(t[i])
+                volts[i], y_pi, c = drive(states[i])
+                v_eff[i] = (y_pi + c) / beta
+            done = end
+        memory["z"] = op.step(memory["z"], drive(solver.y)[0])
+        memory["zi"] = op.inverse_state(memory["z"])
+    y = states[:, k] - y0
+    return _run(t, reference, y, volts, v_eff, v_max, c_sys, lin_model, input, output, bias,
+                compensate)
 
 
 @dataclass(frozen=True)

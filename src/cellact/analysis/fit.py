@@ -2,11 +2,25 @@
 
 Weighted least squares (``scipy.optimize.least_squares``) on the logarithm of each free
 parameter, within bounds, of either the complex response relative to its magnitude,
-r = w (H_model - H_meas)/|H_meas|, or the log magnitude and phase. The default weight is the
+r = w (H_model - H_meas)/|H_meas|, or the log magnitude and phase. Dividing by the measured
+|H_meas| biases the fit where noise is comparable to the response (a line the noise makes
+larger weighs less, so the fitted gain and damping come out low: 6.5 % and 30 % in the
+tests, for a mode at 891 Hz under sensor noise); so the complex fit, once converged, is
+polished with the normalisation held at the fitted model's |H| instead, which weighs every
+line independently of its noise. The default weight is the
 paper's: 1 within half a decade above and below each resonant peak of the measurement, 0
 elsewhere; user bands and coherence weighting (w ← w γ²) are options. Confidence
 intervals come from the Jacobian at the solution: cov = s² (JᵀJ)⁻¹ with
-s² = SSR / (m - p), 95 % from Student's t, mapped back from the logarithms.
+s² = SSR / (m - p), 95 % from Student's t, mapped back from the logarithms. Beside them, for
+records estimated from time data, a bootstrap over the Welch segments: the segments are
+drawn with replacement, the FRF re-estimated, and the fit moved by one Gauss–Newton step
+from the solution (:func:`bootstrap_values`); the 2.5 and 97.5 percentiles are the interval.
+Drawing the
+remainders rather than whole segments keeps each segment's input, which a swept sine
+spends on one band at a time (resampling whole segments of a chirp would drop bands from
+the estimate). The Jacobian interval assumes independent residuals of the stated model;
+the bootstrap's carries the estimator's own scatter, its leakage included, and is the one
+to trust when they differ.
 """
 
 from __future__ import annotations
@@ -35,7 +49,7 @@ from cellact.errors import DesignError, ModelError
 from cellact.measure.records import FRFRecord
 
 __all__ = ["FitResult", "FitRecord", "fit_model", "peak_weights", "resolve_parameter", "LOCAL_RUNS",
-           "ALTERNATIVE_COST", "SCREEN_EVALUATIONS"]
+           "ALTERNATIVE_COST", "SCREEN_EVALUATIONS", "bootstrap_values"]
 
 #: Local fits run from this many of the starting points, those of lowest cost.
 LOCAL_RUNS = 3
@@ -51,6 +65,8 @@ class FitResult:
 
     With several records (a joint fit), ``weights``, ``measured_peaks_hz`` and
     ``model_response`` are the first record's; ``model_responses`` holds each record's.
+    ``bootstrap_ci95`` is the interval of the bootstrap over Welch segments (None when no
+    record kept its segments, e.g. FRFs read from files, or ``bootstrap=0``).
     ``start`` says where the best local fit started (``design``, ``measured modes`` or
     ``hypercube``), ``starts`` how many local fits ran; ``alternatives`` holds the other
     local minima that fit nearly as well: (values, cost relative to the best).
@@ -74,6 +90,8 @@ class FitResult:
     starts: int = 1
     alternatives: tuple[tuple[tuple[float, ...], float], ...] = ()
     model_responses: tuple[NDArray[np.complex128], ...] = ()
+    bootstrap_ci95: tuple[tuple[float, float], ...] | None = None
+    bootstrap_samples: int = 0
 
 
 @dataclass(frozen=True)
@@ -109,7 +127,8 @@ def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: 
               bands: Sequence[tuple[float, float]] | None = None, use_coherence: bool = False,
               objective: str = "complex", formulation: str = "derived",
               input: str = "voltage", output: str = "output", multistart: int = 8,
-              seed: int = 0) -> FitResult:
+              seed: int = 0, bootstrap: int = 200, through_estimator: bool = True
+              ) -> FitResult:
     """Fit ``parameters`` of ``design`` to a measured FRF (output/input, SI), or jointly to
     several records (:class:`FitRecord`) that share the fitted values and each have their
     own values of others (the paper's three wing masses, Sec. V-B).
@@ -118,6 +137,11 @@ def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: 
     ones, and ``multistart`` points of a Latin hypercube in log space (``seed``); local fits
     run from the :data:`LOCAL_RUNS` of lowest cost. The best fit is kept, and others that fit
     nearly as well at other values are listed in :attr:`FitResult.alternatives`.
+    ``bootstrap`` resamples of the records' Welch segments give
+    :attr:`FitResult.bootstrap_ci95` (module docstring). With ``through_estimator``, a record
+    estimated from time data is compared with the model passed through the same estimate
+    (:class:`cellact.measure.frf.WelchEstimate`), which removes the estimate's leakage bias;
+    ``model_response`` is then that estimate of the model.
 
     Raises
     ------
@@ -162,25 +186,26 @@ def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: 
     x0, lo, hi = starts_and_bounds(design, keys, bounds, 20.0, "--fit")
     sws = [np.sqrt(w) for w in weights]
 
+    estimates = [r.frf.estimate if through_estimator else None for r in records]
+
     def models(logx: NDArray[np.float64]) -> list[NDArray[np.complex128]]:
         values = dict(zip(keys, np.exp(logx), strict=True))
-        return [frequency_response(linearize(with_values(d, values), formulation),
-                                   r.frf.frequency_hz, input, output,
-                                   markers=False).response[0]
-                for d, r in zip(designs, records, strict=True)]
+        out = []
+        for d, r, est in zip(designs, records, estimates, strict=True):
+            model = linearize(with_values(d, values), formulation)
+            grid = r.frf.frequency_hz if est is None else est.grid_hz
+            h = frequency_response(model, grid, input, output, markers=False).response[0]
+            out.append(h if est is None else est.apply(h))
+        return out
+
+    # |H| that normalises the complex residual: the measured one while searching, then the
+    # best model's, held fixed (module docstring, "noise")
+    scales = [np.abs(r.frf.response) for r in records]
 
     def residuals(logx: NDArray[np.float64]) -> NDArray[np.float64]:
-        parts = []
-        for h, r, sw in zip(models(logx), records, sws, strict=True):
-            h_meas = r.frf.response
-            if objective == "complex":
-                res = sw * (h - h_meas) / np.abs(h_meas)
-                parts += [res.real, res.imag]
-            else:
-                with np.errstate(divide="ignore"):
-                    dmag = np.log(np.abs(h)) - np.log(np.abs(h_meas))
-                parts += [sw * dmag, sw * np.angle(h / h_meas)]
-        return np.concatenate(parts)
+        return np.concatenate([_residual(h, r.frf.response, sw, objective, scale)
+                               for h, r, sw, scale in zip(models(logx), records, sws, scales,
+                                                          strict=True)])
 
     log_lo, log_hi = np.log(lo), np.log(hi)
 
@@ -207,6 +232,12 @@ def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: 
     start_how, sol = converged[0]
     alternatives = _alternatives(converged, keys)
     runs = screened + runs
+    if objective == "complex":
+        scales = [np.abs(h) for h in models(sol.x)]
+        polished = local(sol.x, 300)
+        runs.append((start_how, polished))
+        if polished.status > 0:
+            sol = polished
     p = len(keys)
     jtj = sol.jac.T @ sol.jac
     if np.linalg.cond(jtj) > 1e12:
@@ -231,6 +262,11 @@ def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: 
                          "check the data")
     corr = cov / np.outer(sd, sd)
     fitted = with_values(design, dict(zip(keys, values, strict=True)))
+    best = models(sol.x)
+    boot = bootstrap_values(records, best, sws, objective, sol.x, sol.jac, bootstrap, seed,
+                            scales)
+    boot_ci = None if boot is None else tuple(
+        (float(a), float(b)) for a, b in np.percentile(boot, [2.5, 97.5], axis=0).T)
     return FitResult(
         design=fitted, names=tuple(keys), initial=tuple(x0), values=tuple(map(float, values)),
         ci95=ci, correlation=corr, residual_rms=float(np.sqrt(s2)), weights=weights[0],
@@ -238,11 +274,82 @@ def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: 
         .natural_frequencies_hz,
         natural_frequencies_after_hz=analyze_modes(linearize(fitted, formulation))
         .natural_frequencies_hz,
-        measured_peaks_hz=peaks_of[0], model_response=models(sol.x)[0],
+        measured_peaks_hz=peaks_of[0], model_response=best[0],
         evaluations=sum(int(r.nfev) for _, r in runs) + len(starts),
         seconds=time.perf_counter() - started, start=start_how, starts=len(runs),
-        alternatives=alternatives, model_responses=tuple(models(sol.x)),
+        alternatives=alternatives, model_responses=tuple(best), bootstrap_ci95=boot_ci,
+        bootstrap_samples=0 if boot is None else len(boot),
     )
+
+
+def _block_length(frf: FRFRecord) -> int:
+    """Segments that share samples with a segment, itself included: 2 at 50 % overlap, 4 at
+    75 %, 1 without (2 when the estimate is not known)."""
+    est = frf.estimate
+    return 2 if est is None else math.ceil(est.nperseg / (est.nperseg - est.noverlap))
+
+
+def _blocks(rng: np.random.Generator, count: int, length: int, samples: int
+            ) -> NDArray[np.int64]:
+    """Indices of a moving-block bootstrap: ``samples`` rows of ``count`` segment indices,
+    made of runs of ``length`` adjacent segments from uniformly drawn starts (overlapping
+    segments share their noise, which drawing them one by one would take as independent)."""
+    length = min(length, count)
+    blocks = -(-count // length)
+    starts = rng.integers(0, count - length + 1, size=(samples, blocks))
+    return (starts[:, :, None] + np.arange(length)).reshape(samples, -1)[:, :count]
+
+
+def _residual(h: NDArray[np.complex128], h_meas: NDArray[np.complex128], sw: NDArray[np.float64],
+              objective: str, scale: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+    """The weighted residual of one record (module docstring), the complex one relative to
+    ``scale`` (default |h_meas|); ``h_meas`` may carry a batch of resamples on its first
+    axis, the result then one row each."""
+    if objective == "complex":
+        res = sw * (h - h_meas) / (np.abs(h_meas) if scale is None else scale)
+        return np.concatenate([res.real, res.imag], axis=-1)
+    with np.errstate(divide="ignore"):
+        dmag = np.log(np.abs(h)) - np.log(np.abs(h_meas))
+    return np.concatenate([sw * dmag, sw * np.angle(h / h_meas)], axis=-1)
+
+
+def bootstrap_values(records: Sequence[FitRecord], best: Sequence[NDArray[np.complex128]],
+                     sws: Sequence[NDArray[np.float64]], objective: str,
+                     logx: NDArray[np.float64], jac: NDArray[np.float64], samples: int,
+                     seed: int, scales: Sequence[NDArray[np.float64]] | None = None
+                     ) -> NDArray[np.float64] | None:
+    """Fitted values refitted to ``samples`` bootstrap resamples of the Welch segments.
+
+    For each resample b, the remainders E_s = Y_s − Ĥ X_s of every record's segments are
+    drawn with replacement (module docstring), Y*_s = Ĥ X_s + E_{π(s)}, and the FRF
+    re-estimated (H1 = ΣX̄Y*/Σ|X|², H2 = Σ|Y*|²/ΣXȲ*); the fit moves from the solution
+    by one Gauss–Newton step with the solution's Jacobian J: δ_b = −(JᵀJ)⁻¹ Jᵀ r_b, r_b the
+    residual of the best model against resample b (relative to ``scales``, each record's
+    |H| the fit ended with). Returns (samples, parameters) values, or None when no record
+    kept its segments.
+    """
+    if samples <= 0 or all(r.frf.segments is None for r in records):
+        return None
+    rng = np.random.default_rng(seed)
+    parts = []
+    scales = scales or [None] * len(records)  # type: ignore[list-item]
+    for h, r, sw, scale in zip(best, records, sws, scales, strict=True):
+        if r.frf.segments is None:  # an FRF read from a file: the same in every resample
+            parts.append(np.broadcast_to(_residual(h, r.frf.response, sw, objective, scale),
+                                         (samples, 2 * len(h))))
+            continue
+        fx, fy = r.frf.segments  # (segments, lines)
+        rest = fy - r.frf.response * fx  # E_s
+        drawn = _blocks(rng, fx.shape[0], _block_length(r.frf), samples)
+        fy_b = r.frf.response * fx + rest[drawn]  # (samples, segments, lines)
+        if r.frf.estimator == "H2":
+            h_b = np.sum(np.abs(fy_b) ** 2, axis=1) / np.sum(fx * np.conj(fy_b), axis=1)
+        else:
+            h_b = np.sum(np.conj(fx) * fy_b, axis=1) / np.sum(np.abs(fx) ** 2, axis=0)
+        parts.append(_residual(h, h_b, sw, objective, scale))
+    res = np.concatenate(parts, axis=1)  # (samples, residuals)
+    step = np.linalg.lstsq(jac, -res.T, rcond=None)[0].T  # (samples, parameters)
+    return np.exp(logx + step)
 
 
 def _starts(design: Design, frf: FRFRecord, keys: Sequence[str], x0: Sequence[float],

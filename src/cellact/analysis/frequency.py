@@ -204,8 +204,8 @@ def _superposition(model: LinearModel, b: NDArray, c: NDArray,
         values = uniform_chain_values(model, lam, kap, rows)     # (rows, 2N)
         phi_c, phi_b = c[rows] @ values, b[rows] @ values
         phi_v = values[np.searchsorted(rows, support)]
-        ratio = 0.0 if modal is None else modal.ratio
-        rates = 2 * ratio * np.sqrt(np.clip(lam, 0.0, None))
+        omega_k = np.sqrt(np.clip(lam, 0.0, None))
+        rates = 0.0 * omega_k if modal is None else 2 * modal.ratios_for(omega_k) * omega_k
     else:
         return None
     w = omega[:, None]

@@ -264,7 +264,7 @@ def with_modal_damping(model: LinearModel, fmax_hz: float) -> LinearModel:
     keep = w2 <= limit
     keep[:floor] = True
     damped = ModalDamping.from_modes(modal.ratio, w2[keep], z[:, keep], model.mass,
-                                     complete=False)
+                                     complete=False, mode_ratios=modal.mode_ratios)
     return dataclasses.replace(model, modal_damping=damped)
 
 

@@ -8,6 +8,15 @@ differ only by the nonlinearity. Damping: ``viscous`` dashpots act inside the no
 model; Rayleigh's sparse αM + βK and the low-rank modal term of the rest linearisation
 (:class:`~cellact.dynamics.damping.ModalDamping`, the modes up to 3x the signal's
 fastest frequency) act on ż in both as forces, O(N) (O(NK)) per right-hand side.
+
+A stack with hysteresis (``[stack.hysteresis]``) drives both models with the effective
+voltage V_eff = (PI[V] + creep)/β (``docs/hysteresis.md``, eqs. H2, H9, H13), computed
+beforehand on a grid at least as fine as the output's and 64 points per period of the
+signal's fastest frequency, and interpolated linearly in the right-hand side. That is
+exact at the grid's points because the PI operator is rate-independent: its output at a
+sample depends only on the input's values at the samples before (the order, not the
+timing), so the input needs no finer sampling than its turning points; a turning point
+between two samples is missed by at most 1 − cos(π/64) = 0.12 % of a sine's amplitude.
 """
 
 from __future__ import annotations
@@ -28,6 +37,7 @@ from cellact.analysis.signals import Signal
 from cellact.design.chain import Design
 from cellact.dynamics.chain import ChainModel
 from cellact.dynamics.formulations import chain_model, linearize, sparse_to_banded
+from cellact.dynamics.hysteresis import stack_transducer
 from cellact.errors import ModelError
 
 __all__ = ["Simulation", "simulate", "energy"]
@@ -47,6 +57,8 @@ class Simulation:
         ``stroke_I`` m). ``linear`` is empty when not asked for.
     states : ndarray, (nsamples, 4N)
         Nonlinear state [z, ż] in junction coordinates.
+    effective_voltage : ndarray, (nsamples,), optional
+        V_eff = y/β the force source saw, V, when the stack has hysteresis (eq. H13).
     """
 
     time: Array
@@ -58,12 +70,16 @@ class Simulation:
     units: int
     attrs: dict[str, object] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
+    effective_voltage: Array | None = None
 
     def to_dataset(self):  # noqa: ANN201
         """The simulation as an ``xarray.Dataset`` with units in the attributes."""
         import xarray as xr
 
         data = {"voltage": ("time", self.voltage, {"units": "V"})}
+        if self.effective_voltage is not None:
+            data["effective_voltage"] = ("time", self.effective_voltage,
+                                         {"units": "V", "model": "hysteresis and creep"})
         for label, series in (("nonlinear", self.nonlinear), ("linear", self.linear)):
             for name, values in series.items():
                 unit = "rad" if name.startswith("phi") else "m"
@@ -163,6 +179,7 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
     t = np.linspace(0.0, duration, samples)
     volts = signal.voltage(t)
     fastest = max(signal.max_frequency, 100.0)
+    drive = _drive(design, signal, t, duration)
     hmax = 0.5 / fastest
     lin = with_modal_damping(linearize(design), fastest)
     modal = lin.modal_damping
@@ -178,7 +195,7 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
         return force
 
     def rhs_nonlinear(time: float, x: Array) -> Array:
-        f0 = f_per_v * float(signal.voltage(time))
+        f0 = f_per_v * drive(time)
         zd = x[n:]
         return np.concatenate((zd, model.accelerations(x[:n], zd, f0,
                                                        damping_force(zd, c_extra))))
@@ -187,7 +204,9 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
     # absolute tolerances scaled to the motion: the static stroke at the largest voltage
     static = abs(float(lin.output_vector("output") @ spsolve(lin.stiffness.tocsc(),
                                                              lin.force_input)))
-    x_scale = max(static * abs(f_per_v) * float(np.max(np.abs(volts))), 1e-9)
+    v_eff = np.array([drive(time) for time in t]) if design.stack.hysteresis else None
+    peak = float(np.max(np.abs(volts if v_eff is None else np.r_[volts, v_eff])))
+    x_scale = max(static * abs(f_per_v) * peak, 1e-9)
     if initial_state is not None:
         x_scale = max(x_scale, float(np.max(np.abs(initial_state[:n]))))
     atol_x = rtol * x_scale
@@ -201,7 +220,7 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
         b = lin.force_input
 
         def rhs_linear(time: float, x: Array) -> Array:
-            f0 = f_per_v * float(signal.voltage(time))
+            f0 = f_per_v * drive(time)
             z, zd = x[:n], x[n:]
             force = b * f0 - k_lin @ z - damping_force(zd, c_sparse)
             return np.concatenate((zd, cho_solve_banded((mass_upper, False), force,
@@ -216,8 +235,28 @@ def simulate(design: Design, signal: Signal, duration: float, sample_rate: float
         time=t, voltage=volts, nonlinear=_outputs(model, states[:, :n], outputs),
         linear=result_lin, states=states, signal=signal.description, units=model.n,
         attrs={"signal": signal.description, "damping": design.damping.model,
-               "design": design.name, "units": model.n},
+               "design": design.name, "units": model.n,
+               **({"hysteresis": "Prandtl-Ishlinskii with creep (docs/hysteresis.md)"}
+                  if v_eff is not None else {})},
+        effective_voltage=v_eff,
     )
+
+
+#: Grid points per period of the signal's fastest frequency for V_eff (module docstring).
+HYSTERESIS_POINTS_PER_PERIOD = 64
+
+
+def _drive(design: Design, signal: Signal, t: Array, duration: float) -> Callable[[float], float]:
+    """The voltage the force source sees at a time: V, or V_eff with hysteresis (eq. H13)
+    interpolated on its grid (module docstring)."""
+    transducer = stack_transducer(design.stack)
+    if transducer is None:
+        return lambda time: float(signal.voltage(time))
+    count = max(len(t), int(math.ceil(duration * HYSTERESIS_POINTS_PER_PERIOD
+                                      * signal.max_frequency)) + 1)
+    grid = np.linspace(0.0, duration, count)
+    v_eff = transducer.effective_voltage(grid, np.asarray(signal.voltage(grid), dtype=float))
+    return lambda time: float(np.interp(time, grid, v_eff))
 
 
 def _warnings(design: Design, model: ChainModel, t: Array, z: Array) -> tuple[str, ...]:

@@ -2,7 +2,8 @@
 
 The commands are typer callbacks, one module per group: ``app`` (the application, and
 validate, statics, report), ``dynamics`` (modes, bode, simulate), ``design_tools`` (sweep,
-sample, tune), ``control_loops`` (servo, resonate), ``identify`` (frf, fit, fit-statics);
+sample, tune), ``control_loops`` (servo, resonate), ``identify`` (frf, fit, fit-statics),
+``transducer`` (impedance, power), ``hysteresis`` (fit-hysteresis);
 ``common`` holds what they share (reading a design, printing tables and JSON, user errors).
 ``cellact COMMAND --help`` documents each.
 """
@@ -19,7 +20,7 @@ from cellact.cli.app import app
 from cellact.errors import CellactError
 
 __all__ = ["app", "main", "handle", "common", "dynamics", "design_tools", "control_loops",
-           "identify", "USAGE", "INTERNAL", "INTERRUPTED"]
+           "identify", "transducer", "hysteresis", "USAGE", "INTERNAL", "INTERRUPTED"]
 
 #: Exit status of a user error: a bad option, value, design or data file (one line on stderr).
 USAGE = 2

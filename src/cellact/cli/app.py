@@ -121,6 +121,10 @@ def report(file: FileArg = None, set_: SetOpt = None,
            input: Annotated[str | None, typer.Option(help="Input column of --data.")] = None,
            data_output: Annotated[str | None, typer.Option(
                "--data-output", help="Output column of --data.")] = None,
+           insist: Annotated[bool, typer.Option(
+               "--insist", help="Fit --data even when its output travels further from rest "
+                                "than the design can before it is flat (snap-through).")]
+           = False,
            force: Annotated[bool, typer.Option(
                "--force", help="Write over an earlier report in the folder that was changed "
                                "since (its own files only: a file cellact did not write is "
@@ -141,7 +145,8 @@ def report(file: FileArg = None, set_: SetOpt = None,
     check_budget(estimate(2 * design.chain.units + (0 if design.load is None else 2)),
                  max_memory, max_time)
     measured = None if data is None else MeasuredData(
-        data, Columns(time, input, data_output), tuple(p for p in fit.split(",") if p.strip()))
+        data, Columns(time, input, data_output), tuple(p for p in fit.split(",") if p.strip()),
+        insist)
     import shlex
     import sys
 
@@ -165,4 +170,6 @@ def report(file: FileArg = None, set_: SetOpt = None,
 from cellact.cli import control_loops as _control_loops  # noqa: E402,F401  (registers commands)
 from cellact.cli import design_tools as _design_tools  # noqa: E402,F401  (registers its commands)
 from cellact.cli import dynamics as _dynamics  # noqa: E402,F401  (registers its commands)
+from cellact.cli import hysteresis as _hysteresis  # noqa: E402,F401  (registers its commands)
 from cellact.cli import identify as _identify  # noqa: E402,F401  (registers its commands)
+from cellact.cli import transducer as _transducer  # noqa: E402,F401  (registers its commands)

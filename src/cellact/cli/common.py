@@ -249,13 +249,16 @@ def print_table(table: Table) -> None:
     its content (rich would otherwise wrap and cut it at 80 columns), so that every key and
     value is whole for the program that reads it.
     """
+    from rich.markup import escape
+
     terminal = out.is_terminal
-    rich = RichTable(title=table.title, title_justify="left",
-                     caption=(table.note or None) if terminal else None, caption_justify="left")
+    rich = RichTable(title=escape(table.title), title_justify="left",
+                     caption=escape(table.note) if terminal and table.note else None,
+                     caption_justify="left")
     for column in table.columns:
-        rich.add_column(column, no_wrap=not terminal)
-    for row in table.rows:
-        rich.add_row(*row)
+        rich.add_column(escape(column), no_wrap=not terminal)
+    for row in table.rows:  # text as written: "time [s]" is a column name, not rich markup
+        rich.add_row(*map(escape, row))
     if terminal:
         out.print(rich)
         return

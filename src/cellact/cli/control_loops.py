@@ -97,6 +97,15 @@ def servo(
         "-o", "--output-file",
         help="Write the design with this compensator (the designed one with --design) as "
              "its [servo] table (a .toml file).")] = None,
+    compensate: Annotated[bool, typer.Option(
+        "--compensate", help="With the stack's hysteresis: put its exact inverse before the "
+                             "plant for the step (the figure and --json); both runs' tracking "
+                             "errors are printed.")] = False,
+    approach: Annotated[str, typer.Option(
+        help="With the stack's hysteresis: how the stack reached the bias: reversal (from the "
+             "voltage limit opposite to the step's, so the step starts on a reversal), "
+             'loading (up the initial loading curve from 0 V), or a voltage, e.g. "150 V".')]
+    = "reversal",
     force: ForceOpt = False, max_memory: MaxMemoryOpt = "2 GiB", max_time: MaxTimeOpt = "1 h",
 ) -> None:
     """Loop analysis of a compensator (margins at every crossover, stability, step metrics),
@@ -109,15 +118,16 @@ def servo(
                    tx.file(loop_figure, "--loop-figure", FIGURE_SUFFIXES),
                    tx.file(output_file, "-o", (".toml",)))
         _servo(tx, targets, file, set_, json, compensator, design_, bandwidth, gm, pm, input,
-               output, formulation, step, max_memory)
+               output, formulation, step, max_memory, compensate, approach)
 
 
 def _servo(tx, targets, file, set_, json, compensator, design_, bandwidth, gm, pm,  # noqa: ANN001, PLR0913
-           input, output, formulation, step, max_memory) -> None:  # noqa: ANN001
+           input, output, formulation, step, max_memory, compensate=False,  # noqa: ANN001
+           approach="reversal") -> None:  # noqa: ANN001
     import dataclasses
 
     from cellact.analysis.budget import dense_matrices
-    from cellact.analysis.closed_loop import servo_step
+    from cellact.analysis.closed_loop import servo_step, tracking_error
     from cellact.analysis.record_checks import flat_stroke
     from cellact.analysis.servo import DEFINITIONS, analyze_loop, design_compensator
     from cellact.design.compensator import PAPER_COMPENSATOR, parse_compensator
@@ -166,8 +176,15 @@ def _servo(tx, targets, file, set_, json, compensator, design_, bandwidth, gm, p
     if not 0 < abs(reference) < reach:
         raise DesignError(f"--step {step}: expected a step of the output between 0 and the "
                           f"{reach * 1e3:.4g} mm that takes the rhombus from rest to flat")
-    run = servo_step(design, factors, reference, _duration(results[0]), input=input,
-                     output=out_name) if results[0].stable else None
+    hysteretic = design.stack.hysteresis is not None
+    start = _approach(design, approach, reference, input, out_name) if hysteretic else None
+    runs = {}
+    if results[0].stable:
+        for comp in ((False, True) if hysteretic else (False,)):
+            runs[comp] = servo_step(design, factors, reference, _duration(results[0]),
+                                    input=input, output=out_name, compensate=comp,
+                                    approach=start)
+    run = runs.get(compensate and hysteretic, None)
     if design_t is not None:
         written = dataclasses.replace(design, servo=Servo(
             compensator=compensator_text(factors) if design_ else
@@ -202,6 +219,8 @@ def _servo(tx, targets, file, set_, json, compensator, design_, bandwidth, gm, p
                                      "settling_time_s": run.step.settling_time_s,
                                      "overshoot": run.step.overshoot},
                                  "warnings": list(run.warnings)}
+            if hysteretic:
+                data["nonlinear"]["hysteresis"] = _hysteresis_json(runs, start, compensate)
         print_json(data)
     else:
         rows = []
@@ -228,10 +247,48 @@ def _servo(tx, targets, file, set_, json, compensator, design_, bandwidth, gm, p
                       f"rise {run.step.rise_time_s * 1e3:.3g} ms, settling "
                       f"{run.step.settling_time_s * 1e3:.3g} ms, saturated "
                       f"{run.saturated_fraction:.1%} of the time")
+        if run is not None and hysteretic:
+            for comp, hr in runs.items():
+                e = tracking_error(hr)
+                out.print(f"with hysteresis (from {start:g} V to the bias), "
+                          f"{'compensated by its inverse' if comp else 'uncompensated'}: "
+                          f"tracking error after {e.after_s * 1e3:.3g} ms (the linear model's "
+                          f"settling) {e.rms * 1e6:.3g} um RMS, {e.max * 1e6:.3g} um max, "
+                          f"{e.final * 1e6:.3g} um at the end ({e.rms / abs(reference):.2%}, "
+                          f"{e.max / abs(reference):.2%}, {e.final / abs(reference):.2%} of "
+                          "the step)")
     if run is not None:
         warn(run.warnings)
     if design_t is not None and not json:
         out.print(f"written {design_t.path}")
+
+
+def _approach(design, text: str, reference: float, input: str, output: str) -> float:  # noqa: ANN001
+    """``--approach``: the voltage the stack came from to the bias."""
+    from cellact.analysis.closed_loop import reversal_approach
+
+    word = text.strip().lower()
+    if word == "reversal":
+        return reversal_approach(design, reference, input, output)
+    if word == "loading":
+        return 0.0
+    volts = quantity(text, "voltage", "--approach")
+    if not 0 <= volts <= design.stack.max_voltage:
+        raise DesignError(f"--approach {text[:40]}: expected reversal, loading, or a voltage "
+                          f"from 0 V to the stack's maximum of {design.stack.max_voltage:g} V")
+    return volts
+
+
+def _hysteresis_json(runs, start: float | None, compensate: bool) -> dict:  # noqa: ANN001
+    from cellact.analysis.closed_loop import tracking_error
+
+    def one(r) -> dict:  # noqa: ANN001
+        e = tracking_error(r)
+        return {"after_s": e.after_s, "rms_m": e.rms, "max_m": e.max, "final_m": e.final}
+
+    return {"approach_v": start, "compensated": compensate,
+            "tracking_error": {"uncompensated": one(runs[False]),
+                               "compensated": one(runs[True])}}
 
 
 def _db(text: str) -> float:

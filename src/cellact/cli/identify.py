@@ -24,6 +24,7 @@ from cellact.cli.common import (
     quantity,
     read_design,
     user_errors,
+    warn,
 )
 from cellact.errors import DataError
 from cellact.units import parse_number
@@ -33,6 +34,9 @@ TimeOpt = Annotated[str | None, typer.Option("--time", help="Time column or chan
 InputOpt = Annotated[str | None, typer.Option("--input", help="Input (voltage) column.")]
 OutputOpt = Annotated[str | None, typer.Option("--output", help="Output (displacement) column.")]
 UnitOpt = Annotated[str | None, typer.Option(help="Unit, when the header does not say.")]
+InsistOpt = Annotated[bool, typer.Option(
+    "--insist", help="Fit a record even when its output travels further from rest than the "
+                     "design can before it is flat (snap-through), which is refused otherwise.")]
 
 
 def _record_options(time, input, output, time_unit, input_unit, output_unit):  # noqa: ANN001, ANN202
@@ -43,10 +47,14 @@ def _record_options(time, input, output, time_unit, input_unit, output_unit):  #
 
 def load_frf(data: Path, columns, fmin: str, fmax: str | None, segment: str | None,  # noqa: ANN001
              window: str, overlap: float, estimator: str,
-             max_memory: str | None = None, max_time: str = "1 h"):  # noqa: ANN201
+             max_memory: str | None = None, max_time: str = "1 h",
+             design=None, insist: bool = False):  # noqa: ANN001, ANN201
     """The FRF of a data file: read from a UFF FRF or a CSV written by ``frf -o``, or
-    estimated from a time record (its size checked against ``max_memory`` first)."""
-    from cellact.measure.frf import estimate_frf
+    estimated from a time record (its size checked against ``max_memory`` first). With a
+    ``design``, a time record that the linear model cannot describe (snap-through,
+    :func:`cellact.analysis.record_checks.check_linear_record`) is refused unless
+    ``insist``."""
+    from cellact.measure.frf import estimate_frf, welch_segment
     from cellact.measure.readers import read_record
     from cellact.measure.records import FRFRecord
 
@@ -61,6 +69,10 @@ def load_frf(data: Path, columns, fmin: str, fmax: str | None, segment: str | No
     record = read_record(data, columns)
     if isinstance(record, FRFRecord):
         return record
+    if design is not None and not insist:
+        from cellact.analysis.record_checks import check_linear_record
+
+        check_linear_record(design, record)
     low = quantity(fmin, "frequency", "--fmin")
     seg = None if segment is None else quantity(segment, "time", "--segment")
     if max_memory is not None:
@@ -68,8 +80,8 @@ def load_frf(data: Path, columns, fmin: str, fmax: str | None, segment: str | No
 
         n = len(record.time)
         fs = (n - 1) / record.duration if record.duration > 0 else 1.0
-        seconds = seg if seg is not None else min(record.duration, 4.0 / low) if low > 0 \
-            else record.duration
+        seconds = seg if seg is not None else welch_segment(record.duration, low, overlap) \
+            if low > 0 else record.duration
         check_budget(frf_estimate(n, int(min(n, max(16, round(seconds * fs))))), max_memory,
                      max_time)
     return estimate_frf(record, low, None if fmax is None else quantity(fmax, "frequency",
@@ -108,7 +120,8 @@ def _frf_record(source: str, freqs, h, coherence, unit: str, estimator: str):  #
         c = np.asarray(coherence, dtype=float)
         coh = None if np.all(np.isnan(c)) else c
     return FRFRecord(frequency_hz=f, response=h, source=source, coherence=coh,
-                     estimator=estimator, unit=unit)
+                     estimator=estimator, unit=unit,
+                     provenance={"file": source, "format": "an FRF, as read"})
 
 
 def _read_frf_csv(path: Path):  # noqa: ANN202
@@ -178,12 +191,14 @@ def frf(
         if figure_t is not None:
             tx.save_figure(figure_t, frf_figure(result))
     coh = result.coherence
+    warn(result.warnings)
     print_table(Table(f"FRF of {data.name} ({result.estimator})", ("", "value"), (
         ("band", f"{result.frequency_hz[0]:.4g} Hz to {result.frequency_hz[-1]:.4g} Hz, "
                  f"{len(result.frequency_hz)} lines"),
         ("peak |H|", "{1:.4g} {2} at {0:.4g} Hz".format(
             *interpolated_peak(result.frequency_hz, result.response), result.unit)),
         ("coherence", "—" if coh is None else f"min {np.min(coh):.3f}, mean {np.mean(coh):.3f}"),
+        *((k, v) for k, v in result.provenance.items() if k != "band"),
     )))
     if output_file is not None:
         out.print(f"written {output_file}")
@@ -246,6 +261,9 @@ def fit(
     multistart: Annotated[int, typer.Option(
         help="Points of the Latin hypercube the fit may start from (0: only the design's "
              "values and the measured modes).")] = 8,
+    bootstrap: Annotated[int, typer.Option(
+        help="Resamples of the Welch segments for the bootstrap intervals (0: none).")] = 200,
+    insist: InsistOpt = False,
     output_file: Annotated[Path | None, typer.Option(
         "-o", "--output-file", help="Write the fitted design (a .toml file).")] = None,
     figure: Annotated[Path | None, typer.Option(help="Measured and fitted Bode plots.")] = None,
@@ -258,11 +276,11 @@ def fit(
     from cellact.analysis.fit import FitRecord, fit_model
     from cellact.analysis.modal_fit import modal_fit
     from cellact.design.file import dumps_design
-    from cellact.design.paths import resolve_parameter
+    from cellact.design.paths import resolve_parameter, with_values
     from cellact.outputs import FIGURE_SUFFIXES, Outputs
     from cellact.plots.identify import fit_figure
     from cellact.report.jsonify import fit_json
-    from cellact.report.tables import fit_table
+    from cellact.report.tables import fit_table, records_table
 
     with Outputs([*design_inputs(design_file), *data], force) as tx:
         design_t = tx.file(output_file, "-o", (".toml",))
@@ -276,12 +294,15 @@ def fit(
             raise DataError(f"--multistart {multistart}: expected from 0 to {MAX_MULTISTART}")
         own = _per_record(design, per_record or [], len(data))
         records = [FitRecord(load_frf(path, columns, fmin, fmax, segment, "hann", 0.5, "H1",
-                                      max_memory, max_time), values)
+                                      max_memory, max_time, with_values(design, values),
+                                      insist), values)
                    for path, values in zip(data, own, strict=True)]
+        if not 0 <= bootstrap <= MAX_BOOTSTRAP:
+            raise DataError(f"--bootstrap {bootstrap}: expected from 0 to {MAX_BOOTSTRAP}")
         measured = records[0].frf
         result = fit_model(design, records if len(records) > 1 or own[0] else measured, names,
                            bounds=limits, bands=band_list, use_coherence=coherence,
-                           objective=objective, multistart=multistart)
+                           objective=objective, multistart=multistart, bootstrap=bootstrap)
         modal = modal_fit(measured, max(1, len(result.measured_peaks_hz)),
                           weights=None if result.weights is None
                           else np.maximum(result.weights, 1e-3))
@@ -291,10 +312,11 @@ def fit(
             tx.save_figure(figure_t, fit_figure(measured, result))
     if json:
         print_json({**fit_json(result, modal),
-                    "records": [{"file": str(path), "values": dict(r.values)}
+                    "records": [{"file": str(path), "values": dict(r.values),
+                                 "used": dict(r.frf.provenance)}
                                 for path, r in zip(data, records, strict=True)]})
     else:
-        for table in fit_table(result, modal):
+        for table in [records_table([r.frf for r in records]), *fit_table(result, modal)]:
             print_table(table)
         out.print(f"the best of {result.starts} local fits, started from "
                   f"{result.start}" + (f"; {len(result.alternatives)} other minimum(s) fit "
@@ -302,10 +324,13 @@ def fit(
                                        if result.alternatives else ""))
         if output_file is not None:
             out.print(f"written {output_file}")
+    warn([w for r in records for w in r.frf.warnings])
 
 
 #: Most hypercube points ``fit --multistart`` takes.
 MAX_MULTISTART = 256
+#: Most resamples ``fit --bootstrap`` takes.
+MAX_BOOTSTRAP = 100_000
 
 
 def _per_record(design, items: list[str], count: int) -> list[dict[str, float]]:  # noqa: ANN001

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from cellact.design.fields import check_fields, choice, number, quantity
+from cellact.design.fields import check_fields, choice, number, numbers, quantity
 from cellact.errors import DesignError
 
 __all__ = ["Drive", "Damping", "DAMPING_MODELS"]
@@ -48,7 +48,8 @@ class Damping:
 
     ``modal`` (default)
         the ratio
-        :math:`\zeta` = ``ratio`` in every mode,
+        :math:`\zeta` = ``ratio`` in every mode, or :math:`\zeta_k` = ``mode_ratios[k-1]``
+        in the lowest modes k = 1, 2, ... and ``ratio`` above them,
         :math:`C = M\Phi\, \mathrm{diag}(2\zeta\omega_k)\,\Phi^T M` with mass-normalised modes
         :math:`\Phi`;
         the default 1 % is a small value typical of bronze and steel flexures;
@@ -63,6 +64,9 @@ class Damping:
 
     model: str = choice("damping model", DAMPING_MODELS, default="modal")
     ratio: float = number("modal damping ratio (modal)", "ζ", default=0.01)
+    mode_ratios: tuple[float, ...] | None = numbers(
+        "damping ratios of the lowest modes, in order (modal; the others take ratio)", "ζ_k",
+        default=None)
     alpha: float = quantity("rate", "mass-proportional coefficient (rayleigh)", "α",
                             check="nonnegative", default=0.0)
     beta: float = quantity("time", "stiffness-proportional coefficient (rayleigh)", "β",
@@ -81,3 +85,12 @@ class Damping:
         check_fields(self)
         if not self.constraints[0][1](self):
             raise DesignError(f"ratio = {self.ratio!r}: expected a modal damping ratio below 1")
+        for k, value in enumerate(self.mode_ratios or ()):
+            if value >= 1:
+                raise DesignError(f"mode_ratios[{k}] = {value!r}: expected a modal damping "
+                                  "ratio below 1")
+
+    def ratios(self, count: int) -> tuple[float, ...]:
+        """ζ of the lowest ``count`` modes: ``mode_ratios`` first, ``ratio`` after them."""
+        given = self.mode_ratios or ()
+        return tuple(given[:count]) + (self.ratio,) * max(0, count - len(given))

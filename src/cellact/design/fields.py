@@ -17,7 +17,8 @@ from typing import Any
 from cellact.errors import DesignError
 from cellact.units import KINDS, format_quantity, quote_value
 
-__all__ = ["Spec", "quantity", "quantities", "count", "choice", "number", "text", "part",
+__all__ = ["Spec", "quantity", "quantities", "count", "choice", "number", "numbers", "text",
+           "part",
            "specs", "check_fields", "RANGES", "RANGE_CHECKS", "MAX_COUNT"]
 
 #: Largest count (units in series, in parallel, in the chain, stack films). A larger one is
@@ -56,7 +57,8 @@ class Spec:
     check : str or None
         ``"positive"``, ``"nonnegative"``, ``"acute"`` or ``None``.
     role : str
-        ``"quantity"``, ``"quantities"``, ``"count"``, ``"choice"``, ``"number"`` or
+        ``"quantity"``, ``"quantities"``, ``"count"``, ``"choice"``, ``"number"``,
+        ``"numbers"`` or
         ``"part"``.
     choices : tuple of str
         The allowed words of a choice.
@@ -113,6 +115,13 @@ def text(doc: str, *, default: Any = dataclasses.MISSING) -> Any:
                              metadata={"spec": Spec(doc, None, "", None, "text")})
 
 
+def numbers(doc: str, symbol: str = "", *, check: str | None = "nonnegative",
+            default: Any = dataclasses.MISSING) -> Any:
+    """A list of dimensionless numbers (damping ratios of the lowest modes), as a tuple."""
+    return dataclasses.field(default=default,
+                             metadata={"spec": Spec(doc, None, symbol, check, "numbers")})
+
+
 def part(doc: str, *, default: Any = dataclasses.MISSING) -> Any:
     """A nested design object (a sub-table in the file)."""
     return dataclasses.field(default=default,
@@ -155,6 +164,11 @@ def check_fields(obj: object) -> None:
             _check_quantity(name, spec, value)
         elif spec.role == "number":
             _check_number(name, spec, value)
+        elif spec.role == "numbers":
+            if not isinstance(value, tuple) or not value:
+                raise DesignError(f"{name} = {quote_value(value)}: expected a non-empty list")
+            for i, item in enumerate(value):
+                _check_number(f"{name}[{i}]", spec, item)
         elif spec.role == "quantities":
             if not isinstance(value, tuple) or not value:
                 raise DesignError(f"{name} = {quote_value(value)}: expected a non-empty list")

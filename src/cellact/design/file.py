@@ -381,6 +381,13 @@ def _check_part(cls: type, table: dict[str, Any], path: str) -> None:
             _check_type(spec, raw, where)
 
 
+def _check_plain_number(raw: Any, shown: str) -> None:
+    if isinstance(raw, bool) or not isinstance(raw, (int, float)):
+        raise DesignError(f"{shown}: expected a number without a unit")
+    if not math.isfinite(raw) if isinstance(raw, float) else abs(raw) > 10**300:
+        raise DesignError(f"{shown}: expected a finite number without a unit")
+
+
 def _check_type(spec: Spec, raw: Any, where: str) -> None:
     """The type (and representable size) of one value; no unit is read here."""
     shown = f"{_key(where)} = {quote_value(raw)}"
@@ -405,10 +412,15 @@ def _check_type(spec: Spec, raw: Any, where: str) -> None:
             raise DesignError(f"{shown}: expected a positive whole number of at most "
                               f"{MAX_COUNT}")
     elif spec.role == "number":
-        if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-            raise DesignError(f"{shown}: expected a number without a unit")
-        if not math.isfinite(raw) if isinstance(raw, float) else abs(raw) > 10**300:
-            raise DesignError(f"{shown}: expected a finite number without a unit")
+        _check_plain_number(raw, shown)
+    elif spec.role == "numbers":
+        if not isinstance(raw, list) or not raw:
+            raise DesignError(f"{shown}: expected a list of numbers without units, "
+                              "e.g. [0.01, 0.02]")
+        if len(raw) > MAX_ITEMS:
+            raise DesignError(f"{_key(where)}: {len(raw)} values; expected at most {MAX_ITEMS}")
+        for i, item in enumerate(raw):
+            _check_plain_number(item, f"{_key(where)}[{i}] = {quote_value(item)}")
     elif spec.role == "text":
         _check_text(where, raw)
     elif spec.role == "choice":
@@ -531,6 +543,8 @@ def _read_value(cls: type, name: str, spec: Spec, raw: Any, where: str) -> Any:
                      for i, item in enumerate(raw))
     if spec.role == "number":
         return float(raw)
+    if spec.role == "numbers":
+        return tuple(float(item) for item in raw)
     return raw  # a count, a text or a choice, checked whole by _check_type
 
 
@@ -570,6 +584,8 @@ def _write(obj: Any) -> dict[str, Any]:
             out[name] = [format_si(v, spec.kind) for v in value]
         elif spec.role == "part":
             parts[name] = _write(value)
+        elif spec.role == "numbers":
+            out[name] = list(value)
         else:
             out[name] = value
     return {**out, **parts}

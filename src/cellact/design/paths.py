@@ -10,6 +10,8 @@ by :func:`resolve_key`, for every command that takes keys (``--set``, ``--fit``,
 
 from __future__ import annotations
 
+import dataclasses
+import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -28,6 +30,10 @@ LAYER_SHORT_NAMES = ("k_x", "k_y", "suspended_mass", "theta0", "oblique_link_mas
 #: Other short names and the key paths they stand for.
 ALIASES = {"damping_ratio": "damping.ratio", "zeta": "damping.ratio",
            "force_per_volt": "drive.force_per_volt", "f0": "drive.force_per_volt"}
+#: ``zeta_K``: the damping ratio of mode K (1, 2, ...), ``damping.mode_ratios[K-1]``.
+_MODE_RATIO = re.compile(r"^zeta_([1-9][0-9]{0,3})$")
+#: An element of a list value: ``damping.mode_ratios[0]`` (from 0, as in error messages).
+_ELEMENT = re.compile(r"^(?P<name>[A-Za-z_][A-Za-z0-9_]*)\[(?P<index>[0-9]{1,4})\]$")
 _TOP_TABLES = ("stack", "chain", "drive", "damping", "load")
 
 
@@ -60,7 +66,7 @@ def value_keys(design: Design) -> list[str]:
 
 def _short_names(design: Design) -> list[str]:
     outer = set(_value_names(design.layers[-1]))
-    return [n for n in LAYER_SHORT_NAMES if n in outer] + list(ALIASES)
+    return [n for n in LAYER_SHORT_NAMES if n in outer] + list(ALIASES) + ["zeta_1, zeta_2, ..."]
 
 
 def _design_level_hint(design: Design) -> str:
@@ -85,6 +91,8 @@ def resolve_key(design: Design, name: str, option: str = "") -> str:
         key = f"layer{design.depth}.{key}"
     elif key in ALIASES:
         key = ALIASES[key]
+    elif m := _MODE_RATIO.match(key):
+        key = f"damping.mode_ratios[{int(m.group(1)) - 1}]"
     try:
         field_at(design, key)
     except DesignError as exc:
@@ -141,6 +149,11 @@ def field_at(design: Design, key: str) -> tuple[Any, Spec]:
         if obj is None or not hasattr(obj, "__dataclass_fields__"):
             raise DesignError(f"{key}: {'.'.join(parts[:i])} has no fields")
         fields = specs(type(obj))
+        element = _ELEMENT.match(name) if i == len(parts) - 1 else None
+        if element and fields.get(element.group("name"), None) is not None \
+                and fields[element.group("name")].role == "numbers":
+            return _element(obj, element.group("name"), int(element.group("index")),
+                            fields[element.group("name")])
         if i == len(parts) - 1:
             if name not in fields or fields[name].role == "part":
                 where = ".".join(parts[:i])
@@ -160,10 +173,44 @@ def field_at(design: Design, key: str) -> tuple[Any, Spec]:
                       f"{', '.join(f'{key}.{n}' for n in names)})")
 
 
+def _element(obj: Any, name: str, index: int, spec: Spec) -> tuple[float, Spec]:
+    """Element ``index`` of the number list ``name`` of ``obj``, as a number field: past the
+    list's end, the value that stands for it (``Damping.ratios``)."""
+    values = _filled(obj, name, index + 1)
+    return values[index], dataclasses.replace(spec, role="number")
+
+
+def _filled(obj: Any, name: str, count: int) -> tuple[float, ...]:
+    """The list ``name`` of ``obj`` with at least ``count`` elements: a damping's
+    ``mode_ratios`` continue with its ``ratio``."""
+    if hasattr(obj, "ratios") and name == "mode_ratios":
+        given = getattr(obj, name) or ()
+        return obj.ratios(max(count, len(given)))
+    values = tuple(getattr(obj, name) or ())
+    if count > len(values):
+        raise DesignError(f"{name}[{count - 1}]: the list has {len(values)} element(s)")
+    return values
+
+
 def with_values(design: Design, values: Mapping[str, float | int]) -> Design:
-    """The design with fields set to new SI values (checked like a design file)."""
+    """The design with fields set to new SI values (checked like a design file); a key may
+    name an element of a number list (``damping.mode_ratios[1]``, ``zeta_2``)."""
     overrides = []
+    lists: dict[str, list[float]] = {}
     for key, value in values.items():
+        table, _, last = key.rpartition(".")
+        element = _ELEMENT.match(last)
+        if element:
+            field_at(design, key)  # checks the path
+            name, index = element.group("name"), int(element.group("index"))
+            path = f"{table}.{name}"
+            if path not in lists:
+                owner = getattr(design, table) if table in _TOP_TABLES else None
+                lists[path] = list(_filled(owner, name, index + 1)) if owner is not None \
+                    else []
+            lists[path] += [lists[path][-1]] * (index + 1 - len(lists[path]))
+            lists[path][index] = float(value)
+            continue
         _, spec = field_at(design, key)
         if spec.role == "quantity":
             assert spec.kind is not None
@@ -176,4 +223,6 @@ def with_values(design: Design, values: Mapping[str, float | int]) -> Design:
             overrides.append(f"{key}={float(value)!r}")
         else:
             raise DesignError(f"{key}: only numeric values can be varied")
+    overrides += [f"{path}=[{', '.join(repr(v) for v in items)}]"
+                  for path, items in lists.items()]
     return design_from_table(apply_overrides(design_to_table(design), overrides))

@@ -65,8 +65,9 @@ class PZTStack:
         """A stack from its stiffness k_pzt, film count N_film and d33 (eq. 3); ``others``
         are the remaining fields (mass, length, capacitance, ...)."""
         beta = film_count * d33
-        return cls(blocked_force=stiffness * beta * max_voltage,  # type: ignore[arg-type]
-                   free_displacement=beta * max_voltage, max_voltage=max_voltage, **others)
+        return cls(blocked_force=stiffness * beta * max_voltage,
+                   free_displacement=beta * max_voltage, max_voltage=max_voltage,
+                   **others)  # type: ignore[arg-type]
 
     @property
     def stiffness(self) -> float:

@@ -52,7 +52,7 @@ class ModalDamping:
     Attributes
     ----------
     ratio : float
-        ζ, the same in every damped mode.
+        ζ of every damped mode above ``mode_ratios``.
     omega : ndarray, (K,)
         Undamped natural frequencies of the damped modes, rad/s, ascending.
     shapes : ndarray, (n, K)
@@ -63,6 +63,8 @@ class ModalDamping:
         True when the K modes are all n of the model (C_m is then the modal damping
         matrix exactly). A *deferred* term (K = 0, not complete) damps nothing until an
         analysis builds the modes it needs.
+    mode_ratios : tuple of float
+        ζ_k of the lowest modes, in order of frequency (``Damping.mode_ratios``).
     """
 
     ratio: float
@@ -70,24 +72,35 @@ class ModalDamping:
     shapes: Array
     mass_shapes: Array
     complete: bool
+    mode_ratios: tuple[float, ...] = ()
 
     @classmethod
-    def deferred(cls, ratio: float, n: int) -> ModalDamping:
+    def deferred(cls, ratio: float, n: int, mode_ratios: tuple[float, ...] = ()
+                 ) -> ModalDamping:
         """ζ recorded, no modes built yet."""
         empty = np.zeros((n, 0))
-        return cls(ratio, np.zeros(0), empty, empty, False)
+        return cls(ratio, np.zeros(0), empty, empty, False, tuple(mode_ratios))
 
     @classmethod
     def from_modes(cls, ratio: float, w2: Array, shapes: Array, mass: sps.spmatrix,
-                   complete: bool) -> ModalDamping:
+                   complete: bool, mode_ratios: tuple[float, ...] = ()) -> ModalDamping:
         """From eigenvalues ω² (K,) and M-normalised shapes (n, K)."""
         omega = np.sqrt(np.clip(np.asarray(w2, float), 0.0, None))
-        return cls(ratio, omega, shapes, np.asarray(mass @ shapes), complete)
+        return cls(ratio, omega, shapes, np.asarray(mass @ shapes), complete,
+                   tuple(mode_ratios))
+
+    def ratios_for(self, omega: Array) -> Array:
+        """ζ of modes of natural frequencies ``omega`` (any order): ``mode_ratios`` for the
+        lowest, in order of frequency, ``ratio`` for the rest."""
+        zeta = np.full(len(omega), self.ratio)
+        lowest = np.argsort(omega, kind="stable")[:len(self.mode_ratios)]
+        zeta[lowest] = np.asarray(self.mode_ratios[:len(lowest)])
+        return zeta
 
     @property
     def rates(self) -> Array:
-        """2ζω_k, 1/s, (K,)."""
-        return 2 * self.ratio * self.omega
+        """2ζ_kω_k, 1/s, (K,)."""
+        return 2 * self.ratios_for(self.omega) * self.omega
 
     @property
     def count(self) -> int:
@@ -110,7 +123,7 @@ def damping_terms(damping: Damping, mass: sps.spmatrix, stiffness: sps.spmatrix,
                   viscous: sps.spmatrix | None) -> tuple[sps.csr_matrix, ModalDamping | None]:
     r"""(C_s, modal term) for a damping model (``docs/dynamics.md``, "Damping").
 
-    ``modal``: no sparse part; every mode damped with ratio ζ up to
+    ``modal``: no sparse part; every mode damped with its ratio ζ_k up to
     :data:`MODAL_ALL_LIMIT` coordinates (dense ``eigh``), a deferred term past it.
     ``rayleigh``: :math:`C_s = \alpha M + \beta K`. ``viscous``: the dashpots' matrix, given
     by the formulation. ``none``: zero. The formulation adds its load's dampers to C_s.
@@ -126,6 +139,7 @@ def damping_terms(damping: Damping, mass: sps.spmatrix, stiffness: sps.spmatrix,
             raise ModelError("viscous damping is not defined for this formulation")
         return viscous.tocsr(), None
     if n > MODAL_ALL_LIMIT:
-        return zero, ModalDamping.deferred(damping.ratio, n)
+        return zero, ModalDamping.deferred(damping.ratio, n, damping.mode_ratios or ())
     w2, phi = sl.eigh(stiffness.toarray(), mass.toarray())
-    return zero, ModalDamping.from_modes(damping.ratio, w2, phi, mass, complete=True)
+    return zero, ModalDamping.from_modes(damping.ratio, w2, phi, mass, complete=True,
+                                         mode_ratios=damping.mode_ratios or ())

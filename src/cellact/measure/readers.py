@@ -112,15 +112,17 @@ def _table(headers: list[str], data: np.ndarray, cols: Columns, source: str,
            for role in ("time", "input", "output")}
     _distinct(idx, headers, source)
     units = {"time": cols.time_unit, "input": cols.input_unit, "output": cols.output_unit}
-    values = {}
+    values, read = {}, {}
     for role, i in idx.items():
         unit = units[role] or _split_header(headers[i])[1] or (file_units or {}).get(i)
         values[role] = _to_si(data[:, i].astype(float), unit, role, source, headers[i])
+        read[role] = str(unit)
     check_time_record(values["time"], {f"input {headers[idx['input']]!r}": values["input"],
                                        f"output {headers[idx['output']]!r}": values["output"]},
                       source)
     return TimeRecord(values["time"], values["input"], values["output"], source,
-                      headers[idx["input"]], headers[idx["output"]])
+                      headers[idx["input"]], headers[idx["output"]], headers[idx["time"]],
+                      (read["time"], read["input"], read["output"]))
 
 
 def _distinct(idx: dict[str, int], headers: list[str], source: str) -> None:
@@ -250,10 +252,12 @@ def _read_tdms(path: Path, cols: Columns) -> TimeRecord:
         raise DataError(f"{source}: the channel {inp.name[:60]!r} is chosen for both the input "
                         "and the output; give --input and --output as different channels")
     values = {}
+    read: dict[str, str] = {}
     rates: dict[str, float | None] = {}
     for role, ch, unit in (("input", inp, cols.input_unit), ("output", out, cols.output_unit)):
         unit = unit or _prop(ch, "unit_string") or _split_header(ch.name)[1]
         values[role] = _to_si(_samples(ch, source), unit, role, source, ch.name, "channel")
+        read[role] = str(unit)
         inc = ch.properties.get("wf_increment")
         if inc is None:
             rates[role] = None
@@ -265,12 +269,15 @@ def _read_tdms(path: Path, cols: Columns) -> TimeRecord:
         t_ch = channel(cols.time, "time")
         unit = cols.time_unit or _prop(t_ch, "unit_string") or _split_header(t_ch.name)[1]
         time = _to_si(_samples(t_ch, source), unit, "time", source, t_ch.name, "channel")
+        time_name, time_unit = t_ch.name, str(unit)
     else:
         values = _common_rate(values, rates, source)
         rate = max(r for r in rates.values() if r is not None)
         time = np.arange(len(values["input"])) / rate
+        time_name, time_unit = "wf_increment", "s"
     check_time_record(time, values, source)
-    return TimeRecord(time, values["input"], values["output"], source, inp.name, out.name)
+    return TimeRecord(time, values["input"], values["output"], source, inp.name, out.name,
+                      time_name, (time_unit, read["input"], read["output"]))
 
 
 def _prop(ch: object, key: str) -> str | None:
@@ -379,12 +386,14 @@ def _read_uff(path: Path, cols: Columns) -> TimeRecord | FRFRecord:
                         "input and the output; give --input and --output as different records")
     inp, out = sets[i_in], sets[i_out]
     values = {}
+    read: dict[str, str] = {}
     rates: dict[str, float | None] = {}
     for role, s, unit, name in (("input", inp, cols.input_unit, names[i_in]),
                                 ("output", out, cols.output_unit, names[i_out])):
         unit = unit or _uff_label(s, "ordinate_axis_units_lab")
         values[role] = _to_si(_samples(s["data"], source, f"record {name[:60]!r}"), unit, role,
                               source, name, "record")
+        read[role] = str(unit)
         t_unit = cols.time_unit or _uff_label(s, "abscissa_axis_units_lab") or (
             "s" if str(s.get("abscissa_spec_data_type", "")).strip() == "17" else None)
         step = _interval(s.get("abscissa_inc"), source, f"record {name[:60]!r} abscissa_inc")
@@ -394,7 +403,7 @@ def _read_uff(path: Path, cols: Columns) -> TimeRecord | FRFRecord:
     time = np.arange(len(values["input"])) / max(r for r in rates.values() if r is not None)
     check_time_record(time, values, source)
     return TimeRecord(time, values["input"], values["output"], source, names[i_in],
-                      names[i_out])
+                      names[i_out], "abscissa_inc", ("s", read["input"], read["output"]))
 
 
 def _uff_frf(s: dict[str, object], cols: Columns, source: str) -> FRFRecord:
@@ -426,7 +435,8 @@ def _uff_frf(s: dict[str, object], cols: Columns, source: str) -> FRFRecord:
         raise DataError(f"{source}: FRF {name!r} holds NaN or infinite values")
     if np.any(freq <= 0) or np.any(np.diff(freq) <= 0):
         raise DataError(f"{source}: FRF {name!r} frequencies are not positive and increasing")
-    return FRFRecord(freq, (response * factor).astype(complex), source, estimator="from file")
+    return FRFRecord(freq, (response * factor).astype(complex), source, estimator="from file",
+                     provenance={"file": source, "format": "a UFF type-58 FRF, as read"})
 
 
 _READERS = {".csv": _read_csv, ".lvm": _read_lvm, ".tdms": _read_tdms, ".uff": _read_uff,

@@ -58,11 +58,13 @@ class Section:
 
 @dataclass(frozen=True)
 class MeasuredData:
-    """Measured data for the report: a file, its columns, the parameters to fit."""
+    """Measured data for the report: a file, its columns, the parameters to fit, and
+    whether to fit a record the linear model cannot describe (``insist``)."""
 
     path: Path
     columns: Any = None
     fit: tuple[str, ...] = ("k_x", "k_y")
+    insist: bool = False
 
 
 class Context:

@@ -106,10 +106,13 @@ def modes_json(result: ModesResult) -> dict[str, Any]:
 def fit_json(result, modal) -> dict[str, Any]:  # noqa: ANN001
     """A physical fit and its modal cross-check, in SI."""
     return {
-        "parameters": {name: {"value": v, "ci95_low": lo, "ci95_high": hi, "initial": x0}
-                       for name, v, (lo, hi), x0 in zip(result.names, result.values,
-                                                        result.ci95, result.initial,
-                                                        strict=True)},
+        "parameters": {name: {"value": v, "ci95_low": lo, "ci95_high": hi, "initial": x0,
+                              **({} if result.bootstrap_ci95 is None else
+                                 {"bootstrap_ci95": list(result.bootstrap_ci95[k])})}
+                       for k, (name, v, (lo, hi), x0) in enumerate(zip(
+                           result.names, result.values, result.ci95, result.initial,
+                           strict=True))},
+        "bootstrap_samples": result.bootstrap_samples,
         "correlation": result.correlation.tolist(),
         "residual_rms": result.residual_rms,
         "natural_frequencies_hz": result.natural_frequencies_after_hz.tolist(),

@@ -434,11 +434,20 @@ def paper_modes_table(results: dict[str, ModesResult]) -> Table:
                  tuple(rows), note=f"Paper values from {pm.source}.")
 
 
+def records_table(records) -> Table:  # noqa: ANN001
+    """Which file, columns, units and estimate each fitted FRF came from."""
+    keys: list[str] = []
+    for r in records:
+        keys += [k for k in r.provenance if k not in keys]
+    return Table("Data used", ("", *(f"record {i + 1}" for i in range(len(records)))),
+                 tuple((k, *(str(r.provenance.get(k, "—")) for r in records)) for k in keys))
+
+
 def fit_table(result, modal) -> list[Table]:  # noqa: ANN001
     """Fitted parameters with intervals, and frequencies before/after next to the data."""
     from cellact.design.paths import field_at
 
-    rows = []
+    rows: list[tuple[str, ...]] = []
     for name, x0, v, (lo, hi) in zip(result.names, result.initial, result.values, result.ci95,
                                      strict=True):
         _, spec = field_at(result.design, name)
@@ -447,11 +456,16 @@ def fit_table(result, modal) -> list[Table]:  # noqa: ANN001
         def fmt(x: float, kind: str | None = kind) -> str:
             return format_number(x, 5) if kind is None else show(x, kind, 5)
 
-        rows.append((name, fmt(x0), fmt(v), f"{fmt(lo)} – {fmt(hi)}"))
-    params = Table("Fitted parameters", ("parameter", "start", "fitted", "95 % interval"),
+        boot = "—" if result.bootstrap_ci95 is None else "{} – {}".format(
+            *map(fmt, result.bootstrap_ci95[len(rows)]))
+        rows.append((name, fmt(x0), fmt(v), f"{fmt(lo)} – {fmt(hi)}", boot))
+    params = Table("Fitted parameters", ("parameter", "start", "fitted", "95 % interval "
+                                         "(Jacobian)", "95 % interval (bootstrap)"),
                    tuple(rows),
                    note=f"weighted residual (rms) {format_number(result.residual_rms, 3)}; "
-                        f"{result.evaluations} model evaluations. "
+                        f"{result.evaluations} model evaluations"
+                        + (f"; bootstrap over the Welch segments, {result.bootstrap_samples} "
+                           "resamples" if result.bootstrap_samples else "") + ". "
                         "Correlation: " + "; ".join(
                             f"{a}–{b} {format_number(result.correlation[i, j], 2)}"
                             for i, a in enumerate(result.names)

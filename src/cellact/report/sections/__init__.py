@@ -6,14 +6,15 @@ from cellact.report.sections import (
     identification,
     loads,
     modes,
+    power,
     resonance,
     response,
     servo,
     statics,
 )
 
-SECTIONS = (design, statics, modes, frequency, response, loads, servo, resonance,
+SECTIONS = (design, statics, modes, frequency, response, loads, servo, resonance, power,
             identification)
 
 __all__ = ["SECTIONS", "design", "statics", "modes", "frequency", "response", "loads", "servo",
-           "resonance", "identification"]
+           "resonance", "power", "identification"]

@@ -8,13 +8,14 @@ import numpy as np
 
 from cellact.analysis.fit import fit_model
 from cellact.analysis.modal_fit import modal_fit
+from cellact.analysis.record_checks import check_linear_record
 from cellact.measure.frf import estimate_frf
 from cellact.measure.readers import read_record
 from cellact.measure.records import FRFRecord
 from cellact.plots.identify import fit_figure, frf_figure
 from cellact.report.builder import Context, Plot, Section
 from cellact.report.jsonify import fit_json
-from cellact.report.tables import fit_table, hz
+from cellact.report.tables import fit_table, hz, records_table
 
 TITLE = "Identification from measurements"
 
@@ -28,7 +29,11 @@ def build(context: Context) -> Section:
                           "model to a measured record")
         return section
     record = read_record(data.path, data.columns)
+    if not isinstance(record, FRFRecord) and not data.insist:
+        check_linear_record(context.design, record)
     measured = record if isinstance(record, FRFRecord) else estimate_frf(record, fmin=1.0)
+    section.blocks += [f'<p class="warning">{html.escape(w)}</p>' for w in measured.warnings]
+    section.blocks.append(records_table([measured]))
     section.blocks.append(
         f"<p>Data: {html.escape(str(data.path))}; {html.escape(measured.estimator)} estimate, "
         f"{len(measured.frequency_hz)} lines from {hz(measured.frequency_hz[0], 3)} to "
