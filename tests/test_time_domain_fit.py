@@ -6,12 +6,13 @@ chirp from 1 Hz to 1.2 kHz within the linear range (0-0.5 V, cellact's default l
 first Welch window only: see cellact.measure.frf); sensor noise of 0.2 % of the output's
 RMS; 2 % damping. The records are made by integrating the linear model's state space
 exactly for an input linear between samples (:func:`foh_response`, scipy's ``lsim``
-method, mode by mode at C speed), at 64x the sample rate so that the 1.2 kHz end of the chirp is followed to 1e-4 (at 8x the discretization
-alone put f0/V 0.24 % low), rather than by ``simulate``, which runs the nonlinear model
-beside it (about 65 s a record); the model is the same.
+method, mode by mode at C speed), at 64x the sample rate so that the 1.2 kHz end of the
+chirp is followed to 1e-4 (at 8x the discretization alone put f0/V 0.24 % low), rather
+than by ``simulate``, which runs the nonlinear model beside it (about 65 s a record); the
+model is the same.
 
 The estimate is cellact's default (Welch, 11 averages of 4 s); the fit starts from
-paper_prototype.toml's values. Measured (2 cores): each fit 2-4 s.
+paper_prototype.toml's values. Measured (2 cores): each fit 2-10 s.
 """
 
 from __future__ import annotations
