@@ -62,7 +62,7 @@ def test_an_unknown_key_message(cli):
         "error: --vary k_z: not a value of the design (expected a key path in layer1..layer2, "
         "stack, chain, drive, damping (e.g. layer2.k_x, chain.units) or a short name: k_x, k_y, "
         "suspended_mass, theta0, oblique_link_mass, side_link_mass, output_link_mass, "
-        "oblique_link_inertia, damping_ratio, zeta, force_per_volt, f0)")
+        "oblique_link_inertia, damping_ratio, zeta, force_per_volt, f0, zeta_1, zeta_2, ...)")
     run = cli("tune", "--target", "mode1=40 Hz", "--free", "layer2.flexure.depth")
     assert "expected one of layer2.flexure.modulus, layer2.flexure.width" in run.stderr
 
@@ -225,8 +225,10 @@ def test_frf_output_is_fit_input(tmp_path):
         fits.append(json.loads(run.stdout)["parameters"])
     for name, truth in (("layer2.k_x", 12e3), ("layer2.k_y", 4.3e3)):
         values = [f[name]["value"] for f in fits]
-        assert values[1] == pytest.approx(values[0], rel=1e-6)  # the same FRF, read back
-        assert values[2] == pytest.approx(values[0], rel=1e-6)
+        # the same FRF read back from either file fits the same; the record itself is fitted
+        # through its Welch estimate (fit_model's through_estimator), a file's FRF to H
+        assert values[2] == pytest.approx(values[1], rel=1e-6)
+        assert values[0] == pytest.approx(values[1], rel=2e-3)
         assert values[0] == pytest.approx(truth, rel=0.05)
 
 

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from cellact.analysis.excitation import rotation_limit
 from cellact.analysis.modes import natural_modes
 from cellact.design.chain import Design
 from cellact.design.load import FlappingWingLoad
@@ -113,6 +114,14 @@ class PowerResult:
         |X_w|, m (NaN without a wing).
     hinge_stress : ndarray
         Peak bending stress of the outermost hinges, Pa.
+    rotation : ndarray
+        |φ_a|, the largest unit's rotation amplitude about the bias, rad.
+    rotation_limit : float
+        φ_lim of the linear range (:func:`cellact.analysis.excitation.rotation_limit`): past
+        it the rhombus kinematics are more than 5 % from linear, and the linear model's
+        powers are no prediction of the actuator's (:meth:`linearity_note`).
+    flat_rotation : float
+        θ0 − |φ_bias|: a rotation amplitude this large takes the units through flat.
     within_limits : bool ndarray
         Drive inside the stack's voltages and stress below yield.
     mass : float
@@ -146,6 +155,24 @@ class PowerResult:
     voltage_range: tuple[float, float]
     notes: tuple[str, ...] = field(default_factory=tuple)
     stack_share: str = ""
+    rotation: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    rotation_limit: float = math.inf
+    flat_rotation: float = math.inf
+
+    def linearity_note(self, i: int = 0, j: int = 0) -> str | None:
+        """A warning when point (i, j) turns the units past the linear range, with the swing
+        that would stay inside it; None inside it."""
+        ratio = float(self.rotation[i, j]) / self.rotation_limit
+        if not ratio > 1:
+            return None
+        inside = 2 * float(self.amplitude_v[i]) / ratio
+        flat = (", past flat (the rhombus would snap through)"
+                if self.rotation[i, j] >= self.flat_rotation else "")
+        return (f"at {2 * float(self.amplitude_v[i]):.4g} V peak to peak and "
+                f"{float(self.frequency_hz[j]):.4g} Hz the units turn {ratio:.3g} x the "
+                f"linear range ({self.rotation_limit:.3g} rad){flat}: these are the linear "
+                f"model's powers, not a prediction of the actuator's; {inside:.3g} V peak to "
+                "peak stays inside it")
 
     @property
     def losses(self) -> Array:
@@ -341,7 +368,8 @@ def drive_power(design: Design, model: LinearModel, port: ElectricalPort,
         mass=float(design.mass),
         resonances_hz=np.sqrt(np.clip(w2s, 0.0, None)) / (2 * math.pi),
         yield_strength=sigma_y, voltage_range=(low, high), notes=tuple(notes),
-        stack_share=port.stack_share)
+        stack_share=port.stack_share, rotation=phi, rotation_limit=rotation_limit(outer.theta0),
+        flat_rotation=outer.theta0 - abs(float(model.operating_point.get("phi", 0.0))))
 
 
 def analyze_power(design: Design, frequency_hz: Array | None = None,

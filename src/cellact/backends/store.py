@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import time
 import uuid
 import warnings
 from collections.abc import Callable, Mapping
@@ -205,6 +206,10 @@ class ZarrWriter:
             cast(Any, group[name])[region] = a  # region along the grid; trailing axes whole
 
 
+#: Removals of an aborted Zarr store, 0.2 s apart (:meth:`ZarrSink.abort`).
+ABORT_ATTEMPTS = 25
+
+
 class ZarrSink:
     """A Zarr (v3) store written chunk by chunk, for results larger than memory.
 
@@ -300,7 +305,13 @@ class ZarrSink:
             return xr.open_zarr(self.path, consolidated=True)
 
     def abort(self) -> None:
-        """Remove the temporary store (never the target)."""
+        """Remove the temporary store (never the target). A removal that races a write
+        still finishing (a worker's last chunk, flushed as its process ends) leaves files
+        behind, so it is repeated until the store is gone, for up to a few seconds."""
         if self._tmp is not None:
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            for _ in range(ABORT_ATTEMPTS):
+                shutil.rmtree(self._tmp, ignore_errors=True)
+                if not self._tmp.exists():
+                    break
+                time.sleep(0.2)
             self._tmp = None

@@ -177,7 +177,9 @@ def _rows_json(r: PowerResult) -> list[dict[str, Any]]:
                 "efficiency": float(r.efficiency[i, j]),
                 "power_density": float(r.power_density[i, j]),
                 "hinge_stress": float(r.hinge_stress[i, j]),
-                "within_limits": bool(r.within_limits[i, j])})
+                "rotation": float(r.rotation[i, j]),
+                "within_limits": bool(r.within_limits[i, j]),
+                "within_linear_range": bool(r.rotation[i, j] <= r.rotation_limit)})
     return rows
 
 
@@ -253,11 +255,14 @@ def power(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
             "band_hz": [low, high], "grid_points": points, "grid_amplitudes": len(grid.amplitude_v),
             "best_efficiency": _point_json(best, grid.mass),
             "largest_power": _point_json(most, grid.mass),
+            "rotation_limit": table.rotation_limit,
             "stack_loss_acts_on": table.stack_share, "notes": list(table.notes)})
     else:
         _print_power(design, table, best, most, (low, high),
                      takes_power=bool(np.any(grid.load_power > 0)))
-    warn(table.notes)
+    linearity = [table.linearity_note(i, j) for i in range(len(table.amplitude_v))
+                 for j in range(len(table.frequency_hz))]
+    warn([*table.notes, *(n for n in linearity if n)])
 
 
 def _print_power(design: Any, r: PowerResult, best: OperatingPoint | None,

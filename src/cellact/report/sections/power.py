@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import html
+
 import numpy as np
 
 from cellact.analysis.frequency import log_grid
@@ -80,6 +82,10 @@ def build(context: Context) -> Section:
              ("peak hinge stress", show(p.hinge_stress, "stress", 3)
               + ("" if first.within_limits[0, 0] else " (over the limit)")))
     section.blocks.append(Table("At the first resonance", ("", "value"), rows2))
+    note = first.linearity_note()
+    if note:
+        section.blocks.append(f'<p class="warning">{html.escape(note[0].upper() + note[1:])}.'
+                              "</p>")
     if not np.any(grid.load_power > 0):
         section.blocks.append("<p>The design's load takes no power (no load damper or wing "
                               "drag), so there is no efficiency to maximise: the amplifier's "
