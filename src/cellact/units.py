@@ -641,7 +641,7 @@ def format_quantity(value: float | None, kind: str, digits: int = 4,
 
 #: SI prefixes by power of ten, and the units that take one.
 _PREFIXES = {-12: "p", -9: "n", -6: "u", -3: "m", 0: "", 3: "k", 6: "M", 9: "G"}
-_PREFIXED_UNITS = ("Pa", "Hz", "m", "g", "N", "J", "V", "s", "W", "A")
+_PREFIXED_UNITS = ("Pa", "Hz", "m", "g", "N", "J", "V", "s", "W", "A", "F")
 _TO_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 
 
@@ -725,7 +725,9 @@ def format_number(value: float | None, digits: int = 4, unit: str = "") -> str:
 
 
 def _pretty(unit: str) -> str:
-    return unit.replace("um", "µm").replace("^2", "²").replace("^3", "³").replace("*", "·")
+    """``um`` → ``µm``, ``uF`` → ``µF`` (the micro of any prefixed unit), ``^2`` → ``²``..."""
+    micro = re.sub(r"\bu(?=(?:" + "|".join(_PREFIXED_UNITS) + r")\b)", "µ", unit)
+    return micro.replace("^2", "²").replace("^3", "³").replace("*", "·")
 
 
 def format_si(value: float, kind: str) -> str:
