@@ -1012,6 +1012,470 @@ def _resources() -> list[Case]:
     ]
 
 
+# --- the electrical port and hysteresis commands (impedance, power, fit-hysteresis,
+# --- servo --compensate, fit --bootstrap, mode ratios) ----------------------------------------
+
+#: The prototype's [stack.hysteresis] of docs/hysteresis.md (a loop of 12 % of the stroke).
+HYSTERESIS = ('\n[stack.hysteresis]\nthresholds = ["0 V", "9.375 V", "18.75 V", "28.125 V", '
+              '"37.5 V", "46.875 V", "56.25 V", "65.625 V"]\nweights = ["57.19 nm/V", '
+              + ", ".join(['"4.344 nm/V"'] * 7) + "]\ncreep = 0.01\ncreep_time = \"0.1 s\"\n")
+
+
+def _hysteresis(thresholds: str | None = None, weights: str | None = None,
+                extra: str = "", text: str = PROTOTYPE) -> str:
+    """A design with a [stack.hysteresis] table: the documented one with ``thresholds`` or
+    ``weights`` (TOML text) replaced and ``extra`` lines added."""
+    table = HYSTERESIS
+    if thresholds is not None:
+        table = re.sub(r"^thresholds = .*$", lambda _: f"thresholds = {thresholds}", table,
+                       count=1, flags=re.MULTILINE)
+    if weights is not None:
+        table = re.sub(r"^weights = .*$", lambda _: f"weights = {weights}", table, count=1,
+                       flags=re.MULTILINE)
+    return text + table + extra
+
+
+def _without(key: str, text: str = PROTOTYPE) -> str:
+    """The prototype without its ``key = ...`` line."""
+    pattern = re.compile(rf"^{re.escape(key)} = .*\n", re.MULTILINE)
+    assert pattern.search(text), key
+    return pattern.sub("", text, count=1)
+
+
+def _loop_rows(n: int = 201, volts=None, disp=None) -> list[tuple[float, float]]:  # noqa: ANN001
+    """A quasi-static loop 0 -> 150 V -> 0 of ``n`` samples (a line plus a lag)."""
+    rows = []
+    for i in range(n):
+        x = 1 - abs(2 * i / (n - 1) - 1)
+        v = 150.0 * x if volts is None else volts(i)
+        d = 12.0 * x + (0.8 if i > n // 2 else 0.0) * math.sin(math.pi * x) \
+            if disp is None else disp(i)
+        rows.append((v, d))
+    return rows
+
+
+def _loop(rows=None, header: str = "voltage [V],displacement [um]") -> bytes:  # noqa: ANN001
+    rows = _loop_rows() if rows is None else rows
+    return ("\n".join([header] + [",".join(f"{x:.9g}" for x in r) for r in rows])
+            + "\n").encode()
+
+
+@functools.cache
+def good_loop() -> bytes:
+    """A loop CSV that ``fit-hysteresis`` fits."""
+    return _loop()
+
+
+def _transducer() -> list[Case]:
+    loop = good_loop()
+    old = b"an earlier file of the user's\n"
+    no_c = _without("capacitance").encode()
+    hyst = _hysteresis().encode()
+    cases: list[Case] = []
+    # impedance and power: options
+    band = [
+        ("fmin zero", ("--fmin", "0 Hz"), ("--fmin", "expected 0 < --fmin < --fmax")),
+        ("fmin negative", ("--fmin", "-1 Hz"), ("--fmin",)),
+        ("fmin nan", ("--fmin", "nan Hz"), ("--fmin",)),
+        ("fmin bare number", ("--fmin", "3"), ("--fmin",)),
+        ("fmin wrong unit", ("--fmin", "3 V"), ("--fmin",)),
+        ("fmin text", ("--fmin", "low"), ("--fmin",)),
+        ("fmin above fmax", ("--fmin", "100 Hz", "--fmax", "10 Hz"), ("--fmin",)),
+        ("fmax 1e300", ("--fmax", "1e300 Hz"), ("--fmax",)),
+        ("fmax inf", ("--fmax", "inf Hz"), ("--fmax",)),
+        ("points zero", ("--points", "0"), ("--points 0",)),
+        ("points one", ("--points", "1"), ("--points 1",)),
+        ("points negative", ("--points", "-5"), ("--points -5",)),
+        ("points 1e9", ("--points", "1000000000"), ("--points 1000000000",)),
+        ("points 400 digits", ("--points", "9" * 400), ("--points",)),
+        ("points text", ("--points", "many"), ("--points",)),
+        ("points float", ("--points", "2.5"), ("--points",)),
+        ("set unknown key", ("--set", "stack.capacitence=0.6 uF"), ("capacitence",)),
+    ]
+    for command in ("impedance", "power"):
+        for name, args, expect in band:
+            cases.append(Case("options", f"{command} {name}", (command, *args), expect=expect))
+    cases += [Case("options", f"impedance {name}", ("impedance", *args), expect=expect)
+              for name, args, expect in (
+        ("bias 1000 V", ("--bias", "1000 V"), ("--bias",)),
+        ("bias negative", ("--bias", "-5 V"), ("--bias",)),
+        ("bias nan", ("--bias", "nan V"), ("--bias",)),
+        ("bias wrong unit", ("--bias", "5 A"), ("--bias",)),
+        ("csv and json", ("--csv", "--json"), ("--csv and --json",)),
+    )]
+    cases += [Case("options", f"power {name}", ("power", *args), expect=expect)
+              for name, args, expect in (
+        ("voltage over the range", ("--voltage", "1000 V"), ("--voltage 1000 V",)),
+        ("voltage 151 Vpp", ("--voltage", "151 Vpp"), ("--voltage 151 Vpp", "expected within")),
+        ("voltage over the range of a bias", ("--bias", "140 V", "--voltage", "40 V"),
+         ("--voltage 40 V",)),
+        ("voltage zero", ("--voltage", "0 V"), ("--voltage 0 V", "positive")),
+        ("voltage negative", ("--voltage", "-10 V"), ("--voltage",)),
+        ("voltage nan", ("--voltage", "nan V"), ("--voltage",)),
+        ("voltage inf", ("--voltage", "inf V"), ("--voltage",)),
+        ("voltage bare number", ("--voltage", "100"), ("--voltage",)),
+        ("voltage wrong unit", ("--voltage", "100 A"), ("--voltage",)),
+        ("voltage empty", ("--voltage", ""), ("--voltage",)),
+        ("voltage only Vpp", ("--voltage", "Vpp"), ("--voltage",)),
+        ("voltage second bad", ("--voltage", "50 V", "--voltage", "500 V"), ("--voltage 500 V",)),
+        ("bias at the maximum", ("--bias", "150 V"), ("--bias",)),
+        ("bias at zero", ("--bias", "0 V"), ("--bias",)),
+        ("bias over the maximum", ("--bias", "200 V"), ("--bias",)),
+        ("bias nan", ("--bias", "nan V"), ("--bias",)),
+        ("frequency zero", ("--frequency", "0 Hz"), ("--frequency",)),
+        ("frequency bare zero", ("--frequency", "0"), ("--frequency",)),
+        ("frequency negative", ("--frequency", "-5 Hz"), ("--frequency",)),
+        ("frequency nan", ("--frequency", "nan Hz"), ("--frequency",)),
+        ("frequency 1e12 Hz", ("--frequency", "1e12 Hz"), ("--frequency",)),
+        ("frequency wrong unit", ("--frequency", "5 V"), ("--frequency",)),
+        ("wing drag negative", ("--set", "load.wing_drag=-6e-4 N*s^2/m^2"),
+         ("load.wing_drag",)),
+        ("wing drag wrong unit", ("--set", "load.wing_drag=6e-4 N*s/m"), ("load.wing_drag",)),
+        ("wing drag nan", ("--set", "load.wing_drag=nan N*s^2/m^2"), ("load.wing_drag",)),
+        ("wing drag bare number", ("--set", "load.wing_drag=6e-4"), ("load.wing_drag",)),
+    )]
+    # the stack's electrical values
+    stack_values = [
+        ("capacitance below k beta^2", '"0.2 uF"', ("stack.capacitance", "k_pzt β²")),
+        ("capacitance at k beta^2", '"0.2453 uF"', ("stack.capacitance",)),
+        ("capacitance zero", '"0 uF"', ("stack.capacitance",)),
+        ("capacitance negative", '"-0.6 uF"', ("stack.capacitance",)),
+        ("capacitance nan", '"nan uF"', ("stack.capacitance",)),
+        ("capacitance wrong unit", '"0.6 uV"', ("stack.capacitance",)),
+        ("capacitance bare number", "0.6", ("stack.capacitance",)),
+        ("capacitance 1e300 F", '"1e300 F"', ("stack.capacitance",)),
+    ]
+    for name, value, expect in stack_values:
+        text = _with("capacitance", value).encode()
+        for command in ("impedance", "power"):
+            cases.append(Case("structure", f"{command}-{name}", (command, "d.toml"),
+                              (("d.toml", text),), expect))
+    for key in ("dielectric_loss_tangent", "mechanical_loss_tangent"):
+        for name, value in (("negative", "-0.02"), ("nan", "nan"), ("inf", "inf"),
+                            ("string", '"0.02"'), ("boolean", "true"), ("one", "1.5"),
+                            ("with a unit", '"0.02 V"')):
+            cases.append(Case("structure", f"impedance-{key} {name}", ("impedance", "d.toml"),
+                              (("d.toml", _with(key, value).encode()),), (f"stack.{key}",)))
+    cases += [
+        Case("structure", "impedance-no capacitance", ("impedance", "d.toml"),
+             (("d.toml", no_c),), ("stack.capacitance: missing",)),
+        Case("structure", "power-no capacitance", ("power", "d.toml"), (("d.toml", no_c),),
+             ("stack.capacitance: missing",)),
+        Case("structure", "power-no capacitance by set", ("power", "--set",
+                                                          "stack.capacitance=0.1 uF"),
+             expect=("stack.capacitance",)),
+        Case("resources", "impedance of 1e5 units", ("impedance", "--set",
+                                                     "chain.units=100000"), expect=("units",)),
+        Case("resources", "power of 1e5 units", ("power", "--set", "chain.units=100000"),
+             expect=("units",)),
+        Case("resources", "impedance of 1000 units", ("impedance", "--set", "chain.units=1000"),
+             expect=("coordinate",)),
+    ]
+    # impedance and power: outputs
+    for command in ("impedance", "power"):
+        cases += [
+            Case("outputs", f"{command} figure bad suffix", (command, "--figure", "f.txt"), (),
+                 ("f.txt",)),
+            Case("outputs", f"{command} figure in a missing folder",
+                 (command, "--figure", "no/such/f.png"), (), ("no/such",)),
+            Case("outputs", f"{command} figure over a file", (command, "--figure", "old.png"),
+                 (("old.png", old),), ("old.png",)),
+            Case("outputs", f"{command} figure over its design", (command, "d.svg", "--figure",
+                                                                  "d.svg", "--force"),
+                 (("d.svg", PROTOTYPE.encode()),), ("d.svg",)),
+            Case("outputs", f"{command} figure to a folder", (command, "--figure", "dir"),
+                 (("dir", None),), ("dir",)),
+            Case("outputs", f"{command} figure then a bad option", (command, "--figure", "f.png",
+                                                                    "--fmin", "0 Hz"), (),
+                 ("--fmin",)),
+        ]
+    # fit-hysteresis: data
+    loops: list[tuple[str, bytes, tuple[str, ...]]] = [
+        ("empty", b"", ("expected a header row and data rows",)),
+        ("header only", b"voltage [V],displacement [um]\n", ("expected a header row",)),
+        ("one column", b"voltage [V]\n" + b"".join(b"%d\n" % i for i in range(100)),
+         ("cannot tell which column is the displacement",)),
+        ("no header", _loop(_loop_rows()[1:], "0,0"), ("cannot tell which column",)),
+        ("no units", _loop(header="voltage,displacement"), ("has no unit",)),
+        ("empty unit", _loop(header="voltage [],displacement [um]"), ("has no unit",)),
+        ("voltage unit a length", _loop(header="voltage [m],displacement [um]"),
+         ("the voltage unit", "expected a unit of a voltage")),
+        ("displacement unit a voltage", _loop(header="voltage [V],displacement [V]"),
+         ("the displacement unit",)),
+        ("unknown unit", _loop(header="voltage [V],displacement [furlongz]"),
+         ("the displacement unit",)),
+        ("unit expression", _loop(header="voltage [10**10 V],displacement [um]"),
+         ("the voltage unit",)),
+        ("two rows", _loop(_loop_rows(2)), ("2 samples; expected at least 16",)),
+        ("ten rows", _loop(_loop_rows(10)), ("10 samples; expected at least 16",)),
+        ("text in numbers", good_loop().replace(b"\n1.5,", b"\nabc,", 1), ("not a number",)),
+        ("text in the last row", good_loop() + b"150,twelve\n", ("not a number",)),
+        ("nan value", good_loop() + b"nan,3\n", ("not a finite number",)),
+        ("inf value", good_loop() + b"3,inf\n", ("not a finite number",)),
+        ("1e999 value", good_loop() + b"3,1e999\n", ("not a finite number",)),
+        ("ragged", good_loop() + b"3\n", ("has 1 values; the header has 2 columns",)),
+        ("extra column", good_loop() + b"3,4,5\n", ("has 3 values",)),
+        ("constant voltage", _loop(_loop_rows(volts=lambda i: 75.0)),
+         ("the voltage does not change",)),
+        ("constant displacement", _loop(_loop_rows(disp=lambda i: 3.0)), ("w_0 is zero",)),
+        ("zero displacement", _loop(_loop_rows(disp=lambda i: 0.0)), ("w_0 is zero",)),
+        ("displacement falls with voltage", _loop(_loop_rows(
+            disp=lambda i: -12.0 * (1 - abs(2 * i / 200 - 1)))), ("w_0 is zero",)),
+        ("non-UTF-8", b"voltage [\xb5V],displacement [um]\n" + good_loop().split(b"\n", 1)[1],
+         ("not a UTF-8 text file",)),
+        ("UTF-16", good_loop().decode().encode("utf-16"), ("loop.csv",)),
+        ("binary", bytes(range(256)) * 40, ("loop.csv",)),
+        ("NUL byte", good_loop().replace(b"\n1.5,", b"\n1.5\x00,", 1), ("loop.csv",)),
+        ("140 kB field", good_loop() + b"1," + b"9" * 140_000 + b"\n", ("loop.csv",)),
+        ("same column twice", good_loop().replace(b"displacement [um]", b"voltage [um]"),
+         ("loop.csv",)),
+        ("semicolons", good_loop().replace(b",", b";"), ("loop.csv",)),
+        ("1e400 digits", good_loop() + b"1," + b"9" * 400 + b"\n", ("not a finite number",)),
+        ("subnormal displacement", _loop(_loop_rows(disp=lambda i: 1e-320 * i)),
+         ("loop.csv",)),
+        ("huge file", b"voltage [V],displacement [um]\n" + b"1.0,2.0\n" * 3_000_000,
+         ("loop.csv",)),
+    ]
+    for name, data, expect in loops:
+        cases.append(Case("data", f"fit-hysteresis-{name}", ("fit-hysteresis", "loop.csv"),
+                          (("loop.csv", data),), expect))
+    cases += [
+        Case("data", "fit-hysteresis-missing file", ("fit-hysteresis", "none.csv"), (),
+             ("none.csv",)),
+        Case("data", "fit-hysteresis-directory", ("fit-hysteresis", "loop.csv"),
+             (("loop.csv", None),), ("loop.csv",)),
+        Case("data", "fit-hysteresis-named pipe", ("fit-hysteresis", "p.csv"), (), ("p.csv",),
+             setup=("fifo:p.csv",)),
+        Case("data", "fit-hysteresis-device", ("fit-hysteresis", "/dev/zero"), (),
+             ("/dev/zero",)),
+        Case("data", "fit-hysteresis-file name too long", ("fit-hysteresis", "d" * 5000 + ".csv"),
+             (), ("d" * 20,)),
+        Case("data", "fit-hysteresis-design missing", ("fit-hysteresis", "loop.csv", "no.toml"),
+             (("loop.csv", loop),), ("no.toml",)),
+        Case("data", "fit-hysteresis-design is the loop", ("fit-hysteresis", "loop.csv",
+                                                           "loop.csv"),
+             (("loop.csv", loop),), ("loop.csv",)),
+    ]
+    # fit-hysteresis: options
+    cases += [Case("options", f"fit-hysteresis {name}", ("fit-hysteresis", "loop.csv", *args),
+                   (("loop.csv", loop),), expect) for name, args, expect in (
+        ("thresholds zero", ("--thresholds", "0"), ("--thresholds 0",)),
+        ("thresholds negative", ("--thresholds", "-3"), ("--thresholds -3",)),
+        ("thresholds 65", ("--thresholds", "65"), ("--thresholds 65",)),
+        ("thresholds 1e9", ("--thresholds", "1000000000"), ("--thresholds 1000000000",)),
+        ("thresholds 400 digits", ("--thresholds", "9" * 400), ("--thresholds",)),
+        ("thresholds text", ("--thresholds", "eight"), ("--thresholds",)),
+        ("voltage column unknown", ("--voltage-column", "nosuch"), ("no column 'nosuch'",)),
+        ("displacement column unknown", ("--displacement-column", "x" * 500),
+         ("no column",)),
+        ("same column for both", ("--voltage-column", "voltage", "--displacement-column",
+                                  "voltage"), ("chosen for both",)),
+        ("set unknown key", ("--set", "stack.nosuch=1"), ("nosuch",)),
+        ("set bad capacitance", ("--set", "stack.capacitance=0.1 uF"), ("stack.capacitance",)),
+    )]
+    # fit-hysteresis: outputs
+    cases += [Case("outputs", f"fit-hysteresis {name}", ("fit-hysteresis", *args), files,
+                   expect) for name, args, files, expect in (
+        ("over a file", ("loop.csv", "-o", "old.toml"), (("loop.csv", loop), ("old.toml", old)),
+         ("old.toml",)),
+        ("bad suffix", ("loop.csv", "-o", "out.txt"), (("loop.csv", loop),), ("out.txt",)),
+        ("to a missing folder", ("loop.csv", "-o", "no/such/out.toml"), (("loop.csv", loop),),
+         ("no/such",)),
+        ("onto its input", ("loop.csv", "-o", "loop.csv", "--force"), (("loop.csv", loop),),
+         ("loop.csv",)),
+        ("onto its input named toml", ("loop.toml", "-o", "loop.toml", "--force"),
+         (("loop.toml", loop),), ("loop.toml",)),
+        ("onto its design", ("loop.csv", "d.toml", "-o", "d.toml", "--force"),
+         (("loop.csv", loop), ("d.toml", PROTOTYPE.encode())), ("d.toml",)),
+        ("figure onto its input", ("loop.csv", "--figure", "loop.csv", "--force"),
+         (("loop.csv", loop),), ("loop.csv",)),
+        ("figure bad suffix", ("loop.csv", "--figure", "f.toml"), (("loop.csv", loop),),
+         ("f.toml",)),
+        ("figure over a file", ("loop.csv", "--figure", "old.png"),
+         (("loop.csv", loop), ("old.png", old)), ("old.png",)),
+        ("design and figure one file", ("loop.csv", "-o", "x.toml", "--figure", "x.toml"),
+         (("loop.csv", loop),), ("x.toml",)),
+        ("to a folder", ("loop.csv", "-o", "dir"), (("loop.csv", loop), ("dir", None)),
+         ("dir",)),
+        ("output then bad data", ("loop.csv", "-o", "out.toml", "--figure", "f.png"),
+         (("loop.csv", b"voltage [V],displacement [um]\n1,2\n"),), ("2 samples",)),
+        ("output then bad thresholds", ("loop.csv", "-o", "out.toml", "--thresholds", "0"),
+         (("loop.csv", loop),), ("--thresholds",)),
+    )]
+    # [stack.hysteresis] in a design file; and servo --compensate
+    tables = [
+        ("weights not invertible", _hysteresis(weights='["57 nm/V", "-60 nm/V", "1 nm/V", '
+                                               '"1 nm/V", "1 nm/V", "1 nm/V", "1 nm/V", '
+                                               '"1 nm/V"]'),
+         ("weights[1]", "no inverse")),
+        ("first weight zero", _hysteresis(weights='["0 nm/V"' + ', "4 nm/V"' * 7 + "]"),
+         ("weights[0]",)),
+        ("first weight negative", _hysteresis(weights='["-5 nm/V"' + ', "4 nm/V"' * 7 + "]"),
+         ("weights[0]",)),
+        ("thresholds not increasing", _hysteresis(
+            thresholds='["0 V", "20 V", "10 V", "30 V", "40 V", "50 V", "60 V", "70 V"]'),
+         ("thresholds[2]", "expected more than thresholds[1]")),
+        ("thresholds repeated", _hysteresis(
+            thresholds='["0 V", "10 V", "10 V", "30 V", "40 V", "50 V", "60 V", "70 V"]'),
+         ("thresholds[2]",)),
+        ("first threshold not zero", _hysteresis(
+            thresholds='["1 V", "10 V", "20 V", "30 V", "40 V", "50 V", "60 V", "70 V"]'),
+         ("thresholds[0]", "expected 0 V")),
+        ("threshold negative", _hysteresis(
+            thresholds='["0 V", "-10 V", "20 V", "30 V", "40 V", "50 V", "60 V", "70 V"]'),
+         ("thresholds[1]",)),
+        ("threshold nan", _hysteresis(
+            thresholds='["0 V", "nan V", "20 V", "30 V", "40 V", "50 V", "60 V", "70 V"]'),
+         ("thresholds[1]",)),
+        ("threshold wrong unit", _hysteresis(
+            thresholds='["0 V", "10 A", "20 V", "30 V", "40 V", "50 V", "60 V", "70 V"]'),
+         ("thresholds[1]",)),
+        ("threshold bare numbers", _hysteresis(thresholds="[0, 10, 20, 30, 40, 50, 60, 70]"),
+         ("thresholds[0]",)),
+        ("thresholds empty", _hysteresis(thresholds="[]", weights="[]"), ("thresholds",)),
+        ("thresholds a string", _hysteresis(thresholds='"0 V"'), ("thresholds",)),
+        ("weights fewer", _hysteresis(weights='["57 nm/V"]'), ("weights", "8 thresholds")),
+        ("weights wrong unit", _hysteresis(weights='["57 nm"' + ', "4 nm/V"' * 7 + "]"),
+         ("weights[0]",)),
+        ("weights inf", _hysteresis(weights='["inf nm/V"' + ', "4 nm/V"' * 7 + "]"),
+         ("weights[0]",)),
+        ("weights missing", _hysteresis().replace("\nweights = ", "\nweightz = "),
+         ("weight",)),
+        ("creep nan", _hysteresis().replace("creep = 0.01", "creep = nan"),
+         ("stack.hysteresis.creep",)),
+        ("creep negative", _hysteresis().replace("creep = 0.01", "creep = -5.0"),
+         ("stack.hysteresis.creep",)),
+        ("creep huge", _hysteresis().replace("creep = 0.01", "creep = 1e300"),
+         ("stack.hysteresis.creep",)),
+        ("creep string", _hysteresis().replace("creep = 0.01", 'creep = "0.01"'),
+         ("stack.hysteresis.creep",)),
+        ("creep time zero", _hysteresis().replace('creep_time = "0.1 s"', 'creep_time = "0 s"'),
+         ("stack.hysteresis.creep_time",)),
+        ("creep time negative", _hysteresis().replace('creep_time = "0.1 s"',
+                                                      'creep_time = "-1 s"'),
+         ("stack.hysteresis.creep_time",)),
+        ("creep time wrong unit", _hysteresis().replace('creep_time = "0.1 s"',
+                                                        'creep_time = "0.1 V"'),
+         ("stack.hysteresis.creep_time",)),
+        ("unknown key", _hysteresis(extra="hysteresis_fraction = 0.1\n"),
+         ("hysteresis_fraction",)),
+        ("table as a string", PROTOTYPE.replace("[stack]", '[stack]\nhysteresis = "PI"', 1),
+         ("stack.hysteresis",)),
+        ("5000 thresholds", _hysteresis(
+            thresholds="[" + ", ".join(f'"{i * 0.01:.2f} V"' for i in range(5000)) + "]",
+            weights="[" + ", ".join(['"1 nm/V"'] * 5000) + "]"), ("thresholds",)),
+    ]
+    for name, text, expect in tables:
+        cases.append(Case("structure", f"hysteresis-{name}", ("validate", "d.toml"),
+                          (("d.toml", text.encode()),), expect))
+    for name, text, expect in tables[::3]:
+        cases.append(Case("structure", f"servo-compensate-{name}", (
+            "servo", "d.toml", "--compensate"), (("d.toml", text.encode()),), expect))
+    cases += [Case("options", f"servo compensate {name}", ("servo", "d.toml", "--compensate",
+                                                            *args), (("d.toml", hyst),), expect)
+              for name, args, expect in (
+        ("approach unknown", ("--approach", "sideways"), ("--approach sideways",)),
+        ("approach empty", ("--approach", ""), ("--approach",)),
+        ("approach 1000 V", ("--approach", "1000 V"), ("--approach",)),
+        ("approach negative", ("--approach", "-5 V"), ("--approach",)),
+        ("approach nan", ("--approach", "nan V"), ("--approach",)),
+        ("approach bare number", ("--approach", "100"), ("--approach",)),
+        ("approach wrong unit", ("--approach", "100 A"), ("--approach",)),
+        ("step huge", ("--step", "1000 mm"), ("--step",)),
+        ("set weights bad", ("--set", 'stack.hysteresis.weights=["1 nm/V"]'), ("weights",)),
+        ("set thresholds decreasing", (
+            "--set", 'stack.hysteresis.thresholds=["0 V", "70 V", "60 V", "50 V", "40 V", '
+                     '"30 V", "20 V", "10 V"]'), ("thresholds[2]",)),
+    )]
+    cases.append(Case("options", "servo compensate without hysteresis",
+                      ("servo", "--compensate", "--approach", "sideways"), (),
+                      ("--approach",)))
+    # damping.mode_ratios and zeta_K
+    ratios = [
+        ("mode ratio one", ("damping.mode_ratios=[0.01, 1.0]",), ("mode_ratios[1]", "below 1")),
+        ("mode ratio above one", ("damping.mode_ratios=[0.01, 1.5]",), ("mode_ratios[1]",)),
+        ("mode ratio negative", ("damping.mode_ratios=[-0.01]",), ("mode_ratios[0]",)),
+        ("mode ratio nan", ("damping.mode_ratios=[nan]",), ("mode_ratios[0]",)),
+        ("mode ratio inf", ("damping.mode_ratios=[inf]",), ("mode_ratios[0]",)),
+        ("mode ratio string", ('damping.mode_ratios=["0.01"]',), ("mode_ratios[0]",)),
+        ("mode ratio boolean", ("damping.mode_ratios=[true]",), ("mode_ratios[0]",)),
+        ("mode ratio with a unit", ('damping.mode_ratios=["0.01 Hz"]',), ("mode_ratios[0]",)),
+        ("mode ratios not a list", ("damping.mode_ratios=0.01",), ("mode_ratios",)),
+        ("mode ratios empty", ("damping.mode_ratios=[]",), ("mode_ratios",)),
+        ("mode ratios unclosed", ("damping.mode_ratios=[0.01, 0.02",), ("mode_ratios",)),
+        ("mode ratios nested", ("damping.mode_ratios=[[0.01]]",), ("mode_ratios[0]",)),
+        ("mode ratios table", ("damping.mode_ratios={a=1}",), ("mode_ratios",)),
+        ("mode ratios 100000", ("damping.mode_ratios=[" + ",".join(["0.01"] * 6000) + "]",),
+         ("mode_ratios",)),
+        ("index past the list", ("damping.mode_ratios=[0.01, 0.02]",
+                                 "damping.mode_ratios[99]=0.03"), ("mode_ratios[99]",)),
+        ("index without a list", ("damping.mode_ratios[1]=0.03",), ("mode_ratios[1]",)),
+        ("index value one", ("damping.mode_ratios=[0.01, 0.02]", "damping.mode_ratios[1]=1"),
+         ("mode_ratios[1]",)),
+        ("index value text", ("damping.mode_ratios=[0.01, 0.02]",
+                              "damping.mode_ratios[1]=abc"), ("mode_ratios[1]",)),
+        ("index negative", ("damping.mode_ratios=[0.01, 0.02]",
+                            "damping.mode_ratios[-1]=0.03"), ("mode_ratios",)),
+        ("index text", ("damping.mode_ratios=[0.01, 0.02]", "damping.mode_ratios[x]=0.03"),
+         ("mode_ratios",)),
+        ("index huge", ("damping.mode_ratios=[0.01, 0.02]",
+                        "damping.mode_ratios[" + "9" * 400 + "]=0.03"), ("mode_ratios",)),
+        ("index twice", ("damping.mode_ratios=[0.01, 0.02]", "damping.mode_ratios[1][0]=0.03"),
+         ("mode_ratios",)),
+        ("index of a number", ("damping.ratio[0]=0.03",), ("damping.ratio",)),
+        ("index of a quantity list", ("stack.hysteresis.thresholds[0]=1 V",),
+         ("stack.hysteresis",)),
+        ("zeta_0", ("zeta_0=0.02",), ("zeta_0",)),
+        ("zeta_99999", ("zeta_99999=0.02",), ("zeta_99999",)),
+        ("zeta_1 one", ("zeta_1=1",), ("mode_ratios[0]",)),
+        ("zeta_2 nan", ("zeta_2=nan",), ("mode_ratios[1]",)),
+        ("zeta_1 with a unit", ("zeta_1=0.02 Hz",), ("mode_ratios[0]",)),
+        ("zeta_-1", ("zeta_-1=0.02",), ("zeta_-1",)),
+        ("zeta_ empty", ("zeta_=0.02",), ("zeta_",)),
+        ("zeta_01", ("zeta_01=0.02",), ("zeta_01",)),
+    ]
+    for name, sets, expect in ratios:
+        args = tuple(a for s in sets for a in ("--set", s))
+        cases.append(Case("structure", f"set-{name}", ("validate", *args), expect=expect))
+    for name, sets, expect in ratios[::4]:
+        args = tuple(a for s in sets for a in ("--set", s))
+        cases.append(Case("structure", f"modes-set-{name}", ("modes", *args), expect=expect))
+    cases += [Case("structure", f"file-mode ratios {name}", ("validate", "d.toml"),
+                   (("d.toml", _with("ratio", "0.01\nmode_ratios = " + value).encode()),),
+                   expect) for name, value, expect in (
+        ("one", "[0.01, 1.0]", ("damping.mode_ratios[1]", "below 1")),
+        ("nan", "[nan]", ("damping.mode_ratios[0]",)),
+        ("strings", '["0.01"]', ("damping.mode_ratios[0]",)),
+        ("empty", "[]", ("damping.mode_ratios",)),
+    )]
+    # fit --bootstrap, --insist, --fit with zeta_K
+    csv_ = good_csv()
+    cases += [Case("options", f"fit {name}", ("fit", "paper_prototype", "d.csv", *args),
+                   (("d.csv", csv_),), expect) for name, args, expect in (
+        ("bootstrap 1e9", ("--bootstrap", "1000000000"), ("--bootstrap 1000000000",)),
+        ("bootstrap negative", ("--bootstrap", "-1"), ("--bootstrap -1",)),
+        ("bootstrap 400 digits", ("--bootstrap", "9" * 400), ("--bootstrap",)),
+        ("bootstrap text", ("--bootstrap", "lots"), ("--bootstrap",)),
+        ("fit zeta_0", ("--fit", "zeta_0"), ("zeta_0",)),
+        ("fit zeta_99999", ("--fit", "zeta_99999"), ("zeta_99999",)),
+        ("fit zeta_1 twice", ("--fit", "zeta_1,zeta_1"), ("zeta_1",)),
+        ("fit zeta and mode ratio", ("--fit", "zeta_1,damping.mode_ratios[0]"), ("--fit",)),
+        ("fit zeta_1 and junk", ("--fit", "zeta_1,zeta_2,force_per_volt,nosuch"),
+         ("nosuch",)),
+        ("fit mode ratio index past", ("--fit", "damping.mode_ratios[99]"),
+         ("mode_ratios[99]",)),
+        ("fit zeta bounds above one", ("--fit", "zeta_1", "--bounds", "zeta_1=0.5..2"),
+         ("--bounds",)),
+        ("fit zeta bounds negative", ("--fit", "zeta_1", "--bounds", "zeta_1=-1..0.5"),
+         ("--bounds",)),
+        ("fit insist bootstrap 1e9", ("--insist", "--fit", "zeta_1,zeta_2,force_per_volt",
+                                      "--bootstrap", "1000000000"), ("--bootstrap",)),
+        ("fit mode ratios set one", ("--set", "zeta_2=1.0", "--fit", "zeta_1"),
+         ("mode_ratios[1]",)),
+    )]
+    return cases
+
+
 #: Cases that still fail, with whose work they wait for: marked ``xfail(strict=True)``, so
 #: that each one that starts to pass says so (and is then taken out of this table).
 WAITING: dict[str, str] = {
@@ -1022,7 +1486,7 @@ WAITING: dict[str, str] = {
 def cases() -> tuple[Case, ...]:
     """Every case, in family order; ids are unique."""
     out = [*_units(), *_structure(), *_compensator(), *_data(), *_options(), *_outputs(),
-           *_resources()]
+           *_resources(), *_transducer()]
     ids = Counter(c.id for c in out)
     dup = [i for i, n in ids.items() if n > 1]
     assert not dup, dup

@@ -21,6 +21,7 @@ sweep avoids it (tests/test_time_domain_fit.py), as does a logarithmic or a repe
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -72,7 +73,7 @@ class WelchEstimate:
     estimator: str
     keep: NDArray[np.bool_]
 
-    @property
+    @cached_property
     def padded(self) -> int:
         """Samples of the FFT convolution: twice the record, so that the response to its
         end does not wrap onto its start."""
@@ -80,21 +81,27 @@ class WelchEstimate:
 
         return int(next_fast_len(2 * len(self.input), real=True))
 
-    @property
+    @cached_property
     def grid_hz(self) -> NDArray[np.float64]:
         """The frequencies, Hz, at which :meth:`apply` needs the model's response."""
         return np.asarray(np.fft.rfftfreq(self.padded, 1.0 / self.sample_rate), dtype=float)
 
+    @cached_property
+    def _input_spectra(self) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+        """X of the padded record, and X_s of each segment on the kept lines."""
+        fx = _segment_spectra(self.input, self.nperseg, self.noverlap, self.window,
+                              self.detrend)
+        assert fx is not None  # the window was accepted when the estimate was made
+        return np.fft.rfft(self.input, self.padded), fx[:, self.keep]
+
     def apply(self, response: NDArray[np.complex128]) -> NDArray[np.complex128]:
         """The estimate a noiseless measurement of a system of frequency response
         ``response`` (on :attr:`grid_hz`) would give, on the FRF's lines."""
-        n = len(self.input)
-        x = np.fft.rfft(self.input, self.padded)
-        y = np.fft.irfft(response * x, self.padded)[:n]
-        spectra = _segment_spectra(self.input, y, self.nperseg, self.noverlap, self.window,
-                                   self.detrend)
-        assert spectra is not None  # the window was accepted when the estimate was made
-        fx, fy = spectra[0][:, self.keep], spectra[1][:, self.keep]
+        x, fx = self._input_spectra
+        y = np.fft.irfft(response * x, self.padded)[:len(self.input)]
+        fy = _segment_spectra(y, self.nperseg, self.noverlap, self.window, self.detrend)
+        assert fy is not None
+        fy = fy[:, self.keep]
         if self.estimator == "H2":
             h = np.sum(np.abs(fy) ** 2, axis=0) / np.sum(fx * np.conj(fy), axis=0)
         else:
@@ -174,12 +181,11 @@ def estimate_frf(record: TimeRecord, fmin: float = 0.3, fmax: float | None = Non
     nperseg = int(min(len(record.time), max(16, round(seg * fs))))
     noverlap = int(overlap * nperseg)
     averages = (len(record.time) - noverlap) // (nperseg - noverlap)
-    spectra = _segment_spectra(record.input, record.output, nperseg, noverlap, window,
-                               detrend)
-    if spectra is None:
+    fx = _segment_spectra(record.input, nperseg, noverlap, window, detrend)
+    fy = _segment_spectra(record.output, nperseg, noverlap, window, detrend)
+    if fx is None or fy is None:
         raise DataError(f"FRF estimation: window {window!r} is not one scipy knows")
-    f = np.fft.rfftfreq(nperseg, 1.0 / fs)
-    fx, fy = spectra  # (segments, lines) each
+    f = np.fft.rfftfreq(nperseg, 1.0 / fs)  # fx, fy: (segments, lines)
     pxx = np.sum(np.abs(fx) ** 2, axis=0)
     pyy = np.sum(np.abs(fy) ** 2, axis=0)
     pxy = np.sum(np.conj(fx) * fy, axis=0)
@@ -204,9 +210,10 @@ def estimate_frf(record: TimeRecord, fmin: float = 0.3, fmax: float | None = Non
                          detrend, estimator, keep))
 
 
-def _segment_spectra(x: np.ndarray, y: np.ndarray, nperseg: int, noverlap: int, window: str,
-                     detrend: str) -> tuple[np.ndarray, np.ndarray] | None:
-    """The spectra X and Y of Welch's segments, (segments, lines) each.
+def _segment_spectra(x: np.ndarray, nperseg: int, noverlap: int, window: str,
+                     detrend: str) -> np.ndarray | None:
+    """The spectrum of each of Welch's segments of ``x``, (segments, lines); None for a
+    window scipy does not know.
 
     The segments, detrending and window are Welch's (``scipy.signal.welch``); the constant
     scale factors of a density are left out, as they cancel in H1, H2 and the coherence.
@@ -221,8 +228,5 @@ def _segment_spectra(x: np.ndarray, y: np.ndarray, nperseg: int, noverlap: int, 
         return None
     step = nperseg - noverlap
     count = (len(x) - noverlap) // step
-    starts = np.arange(count) * step
-    index = starts[:, None] + np.arange(nperseg)[None, :]  # (segments, nperseg)
-    fx = np.fft.rfft(w * remove_trend(x[index], type=detrend, axis=-1), axis=-1)
-    fy = np.fft.rfft(w * remove_trend(y[index], type=detrend, axis=-1), axis=-1)
-    return fx, fy
+    index = (np.arange(count) * step)[:, None] + np.arange(nperseg)[None, :]  # (segments, nperseg)
+    return np.fft.rfft(w * remove_trend(x[index], type=detrend, axis=-1), axis=-1)
