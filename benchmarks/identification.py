@@ -51,7 +51,7 @@ def rows() -> list[Row]:
                     repeats=1)
     error = max(abs(result.values[0] / 120e3 - 1), abs(result.values[1] / 4.3e3 - 1))
     note = (f"{len(record.time)} samples; {frf.averages} Welch averages; fitted within "
-            f"{100 * error:.2f} % of the truth, from {result.start}, {result.evaluations} "
+            f"{100 * error:.3f} % of the truth, from {result.start}, {result.evaluations} "
             f"model evaluations")
     return [
         Row(case="fit a 24 s record at 2.5 kHz, 2 parameters, start 10x off", path="CLI",

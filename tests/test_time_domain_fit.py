@@ -162,3 +162,19 @@ def test_foh_response_is_lsim():
     u = np.sin(2 * np.pi * 60 * t) + 0.3 * np.sin(2 * np.pi * 700 * t**2)
     _, y, _ = lsim((ss.A, ss.B, ss.C, ss.D), u, t, interp=True)
     np.testing.assert_allclose(foh_response(ss, u, t[1]), y, rtol=0, atol=1e-9 * np.ptp(y))
+
+
+def test_mode_ratio_keys():
+    """zeta_K and damping.mode_ratios[K-1] name one value; past the list it stands at
+    damping.ratio, and setting it writes the whole list."""
+    from cellact.design.paths import field_at, resolve_parameter, with_values
+
+    design = designs.load("paper_prototype", SETS)
+    assert resolve_parameter(design, "zeta_2") == "damping.mode_ratios[1]"
+    assert field_at(design, "damping.mode_ratios[1]")[0] == 0.02
+    changed = with_values(design, {"damping.mode_ratios[1]": 0.05})
+    assert changed.damping.mode_ratios == (0.02, 0.05)
+    modal = linearize(changed).modal_damping
+    np.testing.assert_allclose(modal.ratios_for(modal.omega), [0.02, 0.05])
+    again = designs.load("paper_prototype", [*SETS, "damping.mode_ratios=[0.02, 0.05]"])
+    assert again.damping == changed.damping

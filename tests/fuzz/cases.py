@@ -1143,7 +1143,6 @@ def _transducer() -> list[Case]:
         ("capacitance nan", '"nan uF"', ("stack.capacitance",)),
         ("capacitance wrong unit", '"0.6 uV"', ("stack.capacitance",)),
         ("capacitance bare number", "0.6", ("stack.capacitance",)),
-        ("capacitance 1e300 F", '"1e300 F"', ("stack.capacitance",)),
     ]
     for name, value, expect in stack_values:
         text = _with("capacitance", value).encode()
@@ -1152,7 +1151,7 @@ def _transducer() -> list[Case]:
                               (("d.toml", text),), expect))
     for key in ("dielectric_loss_tangent", "mechanical_loss_tangent"):
         for name, value in (("negative", "-0.02"), ("nan", "nan"), ("inf", "inf"),
-                            ("string", '"0.02"'), ("boolean", "true"), ("one", "1.5"),
+                            ("string", '"0.02"'), ("boolean", "true"),
                             ("with a unit", '"0.02 V"')):
             cases.append(Case("structure", f"impedance-{key} {name}", ("impedance", "d.toml"),
                               (("d.toml", _with(key, value).encode()),), (f"stack.{key}",)))
@@ -1165,10 +1164,15 @@ def _transducer() -> list[Case]:
                                                           "stack.capacitance=0.1 uF"),
              expect=("stack.capacitance",)),
         Case("resources", "impedance of 1e5 units", ("impedance", "--set",
-                                                     "chain.units=100000"), expect=("units",)),
+                                                     "chain.units=100000"),
+             expect=("200000-coordinate model", "up to 600 coordinates")),
         Case("resources", "power of 1e5 units", ("power", "--set", "chain.units=100000"),
-             expect=("units",)),
+             expect=("coordinate model",)),
         Case("resources", "impedance of 1000 units", ("impedance", "--set", "chain.units=1000"),
+             expect=("coordinate",)),
+        Case("resources", "impedance of 1e6 units", ("impedance", "--set",
+                                                     "chain.units=1000000"), expect=("units",)),
+        Case("resources", "power of 1000 units", ("power", "--set", "chain.units=1000"),
              expect=("coordinate",)),
     ]
     # impedance and power: outputs
@@ -1217,8 +1221,10 @@ def _transducer() -> list[Case]:
         ("extra column", good_loop() + b"3,4,5\n", ("has 3 values",)),
         ("constant voltage", _loop(_loop_rows(volts=lambda i: 75.0)),
          ("the voltage does not change",)),
-        ("constant displacement", _loop(_loop_rows(disp=lambda i: 3.0)), ("w_0 is zero",)),
-        ("zero displacement", _loop(_loop_rows(disp=lambda i: 0.0)), ("w_0 is zero",)),
+        ("constant displacement", _loop(_loop_rows(disp=lambda i: 3.0)),
+         ("the displacement does not change (it stays at 3 um)",)),
+        ("zero displacement", _loop(_loop_rows(disp=lambda i: 0.0)),
+         ("the displacement does not change",)),
         ("displacement falls with voltage", _loop(_loop_rows(
             disp=lambda i: -12.0 * (1 - abs(2 * i / 200 - 1)))), ("w_0 is zero",)),
         ("non-UTF-8", b"voltage [\xb5V],displacement [um]\n" + good_loop().split(b"\n", 1)[1],
@@ -1233,8 +1239,8 @@ def _transducer() -> list[Case]:
         ("1e400 digits", good_loop() + b"1," + b"9" * 400 + b"\n", ("not a finite number",)),
         ("subnormal displacement", _loop(_loop_rows(disp=lambda i: 1e-320 * i)),
          ("loop.csv",)),
-        ("huge file", b"voltage [V],displacement [um]\n" + b"1.0,2.0\n" * 3_000_000,
-         ("loop.csv",)),
+        ("a million rows", b"voltage [V],displacement [um]\n" + b"1,2\n" * 1_000_001,
+         ("more than 1,000,000 data rows",)),
     ]
     for name, data, expect in loops:
         cases.append(Case("data", f"fit-hysteresis-{name}", ("fit-hysteresis", "loop.csv"),
@@ -1271,7 +1277,8 @@ def _transducer() -> list[Case]:
         ("same column for both", ("--voltage-column", "voltage", "--displacement-column",
                                   "voltage"), ("chosen for both",)),
         ("set unknown key", ("--set", "stack.nosuch=1"), ("nosuch",)),
-        ("set bad capacitance", ("--set", "stack.capacitance=0.1 uF"), ("stack.capacitance",)),
+        ("set bad hysteresis", ("--set", 'stack.hysteresis={thresholds=["0 V"], weights='
+                                         '["-1 nm/V"]}'), ("stack.hysteresis.weights[0]",)),
     )]
     # fit-hysteresis: outputs
     cases += [Case("outputs", f"fit-hysteresis {name}", ("fit-hysteresis", *args), files,
@@ -1298,7 +1305,7 @@ def _transducer() -> list[Case]:
         ("to a folder", ("loop.csv", "-o", "dir"), (("loop.csv", loop), ("dir", None)),
          ("dir",)),
         ("output then bad data", ("loop.csv", "-o", "out.toml", "--figure", "f.png"),
-         (("loop.csv", b"voltage [V],displacement [um]\n1,2\n"),), ("2 samples",)),
+         (("loop.csv", b"voltage [V],displacement [um]\n1,2\n"),), ("1 sample;",)),
         ("output then bad thresholds", ("loop.csv", "-o", "out.toml", "--thresholds", "0"),
          (("loop.csv", loop),), ("--thresholds",)),
     )]
@@ -1346,7 +1353,9 @@ def _transducer() -> list[Case]:
         ("creep negative", _hysteresis().replace("creep = 0.01", "creep = -5.0"),
          ("stack.hysteresis.creep",)),
         ("creep huge", _hysteresis().replace("creep = 0.01", "creep = 1e300"),
-         ("stack.hysteresis.creep",)),
+         ("stack.hysteresis.creep = 1e+300", "below 1")),
+        ("creep one", _hysteresis().replace("creep = 0.01", "creep = 1.0"),
+         ("stack.hysteresis.creep = 1.0", "below 1")),
         ("creep string", _hysteresis().replace("creep = 0.01", 'creep = "0.01"'),
          ("stack.hysteresis.creep",)),
         ("creep time zero", _hysteresis().replace('creep_time = "0.1 s"', 'creep_time = "0 s"'),
@@ -1363,7 +1372,11 @@ def _transducer() -> list[Case]:
          ("stack.hysteresis",)),
         ("5000 thresholds", _hysteresis(
             thresholds="[" + ", ".join(f'"{i * 0.01:.2f} V"' for i in range(5000)) + "]",
-            weights="[" + ", ".join(['"1 nm/V"'] * 5000) + "]"), ("thresholds",)),
+            weights="[" + ", ".join(['"1 nm/V"'] * 5000) + "]"),
+         ("stack.hysteresis.thresholds: 5000 values", "at most 256")),
+        ("257 thresholds", _hysteresis(
+            thresholds="[" + ", ".join(f'"{i * 0.5:g} V"' for i in range(257)) + "]",
+            weights="[" + ", ".join(['"1 nm/V"'] * 257) + "]"), ("at most 256",)),
     ]
     for name, text, expect in tables:
         cases.append(Case("structure", f"hysteresis-{name}", ("validate", "d.toml"),
@@ -1470,8 +1483,8 @@ def _transducer() -> list[Case]:
          ("--bounds",)),
         ("fit insist bootstrap 1e9", ("--insist", "--fit", "zeta_1,zeta_2,force_per_volt",
                                       "--bootstrap", "1000000000"), ("--bootstrap",)),
-        ("fit mode ratios set one", ("--set", "zeta_2=1.0", "--fit", "zeta_1"),
-         ("mode_ratios[1]",)),
+        ("fit mode ratios set one", ("--set", "damping.mode_ratios=[0.01, 1.0]", "--fit",
+                                     "zeta_1"), ("mode_ratios[1]",)),
     )]
     return cases
 

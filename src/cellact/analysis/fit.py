@@ -12,15 +12,17 @@ paper's: 1 within half a decade above and below each resonant peak of the measur
 elsewhere; user bands and coherence weighting (w ← w γ²) are options. Confidence
 intervals come from the Jacobian at the solution: cov = s² (JᵀJ)⁻¹ with
 s² = SSR / (m - p), 95 % from Student's t, mapped back from the logarithms. Beside them, for
-records estimated from time data, a bootstrap over the Welch segments: the segments are
-drawn with replacement, the FRF re-estimated, and the fit moved by one Gauss–Newton step
-from the solution (:func:`bootstrap_values`); the 2.5 and 97.5 percentiles are the interval.
-Drawing the
-remainders rather than whole segments keeps each segment's input, which a swept sine
-spends on one band at a time (resampling whole segments of a chirp would drop bands from
-the estimate). The Jacobian interval assumes independent residuals of the stated model;
-the bootstrap's carries the estimator's own scatter, its leakage included, and is the one
-to trust when they differ.
+records estimated from time data, a bootstrap over the Welch segments
+(:func:`bootstrap_values`): each segment's output spectrum is split into what the estimate
+explains and a remainder, E_s = Y_s − Ĥ X_s; the remainders are drawn with replacement, in
+runs of overlapping neighbours (a moving-block bootstrap), the FRF re-estimated from the
+segments' own inputs, and the fit moved by one Gauss–Newton step from the solution; the
+2.5 and 97.5 percentiles are the interval. Drawing remainders rather than whole segments
+keeps each segment's input, which a swept sine spends on one band at a time (resampling
+whole segments of a chirp would drop bands from the estimate). The Jacobian interval
+assumes independent residuals of the stated model; the bootstrap's carries the estimator's
+own scatter, its leakage included, and is the one to trust when they differ. Neither holds
+the fit's own bias of order σ² (docs/identification.md).
 """
 
 from __future__ import annotations
@@ -57,6 +59,8 @@ LOCAL_RUNS = 3
 ALTERNATIVE_COST = 1.5
 #: Function evaluations of a screening fit; the promising ones then run to convergence.
 SCREEN_EVALUATIONS = 40
+#: Spectral values (resamples x segments x lines) a bootstrap holds at once.
+BOOTSTRAP_CHUNK = 2_000_000
 
 
 @dataclass(frozen=True)
@@ -341,11 +345,16 @@ def bootstrap_values(records: Sequence[FitRecord], best: Sequence[NDArray[np.com
         fx, fy = r.frf.segments  # (segments, lines)
         rest = fy - r.frf.response * fx  # E_s
         drawn = _blocks(rng, fx.shape[0], _block_length(r.frf), samples)
-        fy_b = r.frf.response * fx + rest[drawn]  # (samples, segments, lines)
-        if r.frf.estimator == "H2":
-            h_b = np.sum(np.abs(fy_b) ** 2, axis=1) / np.sum(fx * np.conj(fy_b), axis=1)
-        else:
-            h_b = np.sum(np.conj(fx) * fy_b, axis=1) / np.sum(np.abs(fx) ** 2, axis=0)
+        h_b = np.empty((samples, fx.shape[1]), dtype=complex)
+        chunk = max(1, BOOTSTRAP_CHUNK // fx.size)  # resamples at a time: bounded memory
+        for a in range(0, samples, chunk):
+            fy_b = r.frf.response * fx + rest[drawn[a:a + chunk]]  # (chunk, segments, lines)
+            if r.frf.estimator == "H2":
+                h_b[a:a + chunk] = np.sum(np.abs(fy_b) ** 2, axis=1) / \
+                    np.sum(fx * np.conj(fy_b), axis=1)
+            else:
+                h_b[a:a + chunk] = np.sum(np.conj(fx) * fy_b, axis=1) / \
+                    np.sum(np.abs(fx) ** 2, axis=0)
         parts.append(_residual(h, h_b, sw, objective, scale))
     res = np.concatenate(parts, axis=1)  # (samples, residuals)
     step = np.linalg.lstsq(jac, -res.T, rcond=None)[0].T  # (samples, parameters)

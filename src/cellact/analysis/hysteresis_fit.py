@@ -115,6 +115,11 @@ def fit_hysteresis(voltage: ArrayLike, displacement: ArrayLike, thresholds: int 
         k = int(np.argmax(~(np.isfinite(v) & np.isfinite(d))))
         raise DataError(f"{source}: sample {k + 1} is not a finite number")
     r = fit_thresholds(v, thresholds)
+    level = float(np.max(np.abs(d)))
+    if not float(np.max(d) - np.min(d)) > 1e-9 * level or level < 1e-300:
+        raise DataError(f"{source}: the displacement does not change (it stays at "
+                        f"{float(d[0]) * 1e6:.6g} um); expected a loop of a stack's "
+                        "displacement against its voltage")
     z = PIOperator(r, np.ones_like(r)).states(v)                     # (n, m)
     basis = np.hstack((np.ones((len(v), 1)), z))                      # (n, 1 + m)
     scale = np.max(np.abs(basis), axis=0)

@@ -89,18 +89,34 @@ def read_design(file: str | None, overrides: list[str] | None,
 
 
 def _resolve_sets(load: Callable[[list[str]], Design], sets: list[str]) -> list[str]:
-    """``--set`` items with short names replaced by their key paths."""
-    from cellact.design.paths import ALIASES, LAYER_SHORT_NAMES, resolve_key
+    """``--set`` items with short names replaced by their key paths, and an element of a
+    number list (``zeta_2=0.03``, ``damping.mode_ratios[1]=0.03``) by the whole list."""
+    from cellact.design.paths import (
+        ALIASES,
+        LAYER_SHORT_NAMES,
+        element_of,
+        element_override,
+        resolve_key,
+    )
+    from cellact.units import parse_number
 
     short = set(LAYER_SHORT_NAMES) | set(ALIASES)
-    if not any(item.partition("=")[0].strip() in short for item in sets):
+
+    def special(key: str) -> bool:
+        return key in short or key.startswith("zeta_") or key.endswith("]")
+
+    if not any(special(item.partition("=")[0].strip()) for item in sets):
         return sets
     base = load([])
     out = []
     for item in sets:
         key, sep, value = item.partition("=")
-        if key.strip() in short and sep:
-            item = f"{resolve_key(base, key, '--set')}={value}"
+        if special(key.strip()) and sep:
+            path = resolve_key(base, key, "--set")
+            item = f"{path}={value}"
+            if element_of(base, path) is not None:
+                item = element_override(base, path, parse_number(value.strip().strip('"'),
+                                                                 f"--set {path}"))
         out.append(item)
     return out
 

@@ -36,8 +36,11 @@ _UNIT = re.compile(r"^\s*(?P<name>.*?)\s*[\[(](?P<unit>[^\])]*)[\])]\s*$")
 _GUESSES = {"voltage": ("volt", "input", "drive"),
             "displacement": ("disp", "stroke", "position", "output")}
 _KINDS = {"voltage": ("voltage", "V"), "displacement": ("length", "um")}
-#: Largest loop file read, bytes.
-MAX_BYTES = 200 * 2**20
+#: Largest loop file read, bytes (read row by row: its rows are never all in memory).
+MAX_BYTES = 64 * 2**20
+#: Most data rows of a loop (a quasi-static loop has a few thousand; the fit's time grows
+#: with the samples).
+MAX_ROWS = 1_000_000
 
 
 def _column(headers: list[str], wanted: str | None, role: str, source: str) -> int:
@@ -60,32 +63,52 @@ def _column(headers: list[str], wanted: str | None, role: str, source: str) -> i
 def read_loop(path: Path, voltage_column: str | None = None,
               displacement_column: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(voltage in V, displacement in m) of a loop CSV; a :class:`DataError` in one line
-    for every way the file is unreadable or unusable."""
+    for every way the file is unreadable or unusable.
+
+    The file is read row by row (never whole into memory): at most :data:`MAX_BYTES` and
+    :data:`MAX_ROWS` data rows, from a regular file only (a pipe or a device would block or
+    never end).
+    """
+    import stat
+
     from cellact.units import parse_unit
 
     source = str(path)
     try:
-        if path.stat().st_size > MAX_BYTES:
-            raise DataError(f"{source}: larger than {MAX_BYTES // 2**20} MiB; expected a "
-                            "quasi-static loop of a few thousand rows")
+        info = path.stat()
+        if not stat.S_ISREG(info.st_mode):
+            what = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+            raise DataError(f"{source}: {what}; expected a CSV loop file")
+        if info.st_size > MAX_BYTES:
+            raise DataError(f"{source}: {info.st_size:,} bytes, larger than "
+                            f"{MAX_BYTES // 2**20} MiB; expected a quasi-static loop of a few "
+                            "thousand rows")
         with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
+            return _read_rows(csv.reader(fh), source, voltage_column, displacement_column,
+                              parse_unit)
     except UnicodeDecodeError:
         raise DataError(f"{source}: not a UTF-8 text file; expected a CSV loop") from None
     except csv.Error as exc:
         raise DataError(f"{source}: not a readable CSV file ({str(exc)[:80]})") from None
+    except FileNotFoundError:
+        raise DataError(f"{source}: no such data file") from None
     except OSError as exc:
         raise DataError(f"{source}: cannot read it ({exc.strerror or exc})") from None
-    if len(rows) < 2:
-        raise DataError(f"{source}: expected a header row and data rows, e.g. "
-                        "'voltage [V],displacement [um]'")
-    headers = [h.strip() for h in rows[0]]
+
+
+def _read_rows(reader, source: str, voltage_column: str | None,  # noqa: ANN001
+               displacement_column: str | None,
+               parse_unit) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+    """The two columns of a loop from the rows of ``reader``, in SI."""
+    header = next(reader, None)
+    headers = [h.strip() for h in header] if header is not None else []
     idx = {role: _column(headers, wanted, role, source) for role, wanted in
-           (("voltage", voltage_column), ("displacement", displacement_column))}
-    if idx["voltage"] == idx["displacement"]:
+           (("voltage", voltage_column), ("displacement", displacement_column))} \
+        if any(headers) else {}
+    if idx and idx["voltage"] == idx["displacement"]:
         raise DataError(f"{source}: the column {headers[idx['voltage']][:40]!r} is chosen for "
                         "both the voltage and the displacement")
-    values = {}
+    factors = {}
     for role, i in idx.items():
         kind, example = _KINDS[role]
         m = _UNIT.match(headers[i])
@@ -93,16 +116,24 @@ def read_loop(path: Path, voltage_column: str | None = None,
             raise DataError(f"{source}: the {role} column {headers[i][:40]!r} has no unit; "
                             f"write it in the header, e.g. '{role} [{example}]'")
         try:
-            factor = parse_unit(m.group("unit").strip(), kind, f"{source}: the {role} unit")
+            factors[role] = parse_unit(m.group("unit").strip(), kind,
+                                       f"{source}: the {role} unit")
         except DesignError as exc:
             raise DataError(str(exc)) from None
-        column = []
-        for line, row in enumerate(rows[1:], start=2):
-            if not any(c.strip() for c in row):
-                continue
-            if len(row) != len(headers):
-                raise DataError(f"{source}: line {line} has {len(row)} values; the header has "
-                                f"{len(headers)} columns")
+    columns: dict[str, list[float]] = {"voltage": [], "displacement": []}
+    line = 1
+    for line, row in enumerate(reader, start=2):
+        if not any(c.strip() for c in row):
+            continue
+        if not idx:
+            break
+        if len(row) != len(headers):
+            raise DataError(f"{source}: line {line} has {len(row)} values; the header has "
+                            f"{len(headers)} columns")
+        if len(columns["voltage"]) >= MAX_ROWS:
+            raise DataError(f"{source}: more than {MAX_ROWS:,} data rows; expected a "
+                            "quasi-static loop of a few thousand rows (take every n-th sample)")
+        for role, i in idx.items():
             try:
                 x = float(row[i])
             except ValueError:
@@ -111,9 +142,11 @@ def read_loop(path: Path, voltage_column: str | None = None,
             if not math.isfinite(x):
                 raise DataError(f"{source}: line {line}: the {role} {row[i][:40]!r} is not a "
                                 "finite number")
-            column.append(x * factor)
-        values[role] = np.array(column)
-    return values["voltage"], values["displacement"]
+            columns[role].append(x * factors[role])
+    if not idx or not columns["voltage"]:
+        raise DataError(f"{source}: expected a header row and data rows, e.g. "
+                        "'voltage [V],displacement [um]'")
+    return np.array(columns["voltage"]), np.array(columns["displacement"])
 
 
 @app.command("fit-hysteresis")

@@ -18,7 +18,14 @@ from cellact.design.fields import check_fields, number, quantities, quantity
 from cellact.errors import DesignError
 from cellact.units import format_quantity
 
-__all__ = ["StackHysteresis"]
+__all__ = ["StackHysteresis", "MAX_THRESHOLDS", "MAX_CREEP"]
+
+#: Most play operators of one model (``fit-hysteresis --thresholds`` fits at most 64): every
+#: simulated sample updates each of them, and a step run holds (samples x operators) arrays.
+MAX_THRESHOLDS = 256
+#: Largest creep per decade: piezoceramic stacks creep 1-2 % of their stroke per decade of
+#: time, a few percent at most; 1 (100 % per decade) is no creep law but a typing error.
+MAX_CREEP = 1.0
 
 
 @dataclass(frozen=True)
@@ -50,6 +57,12 @@ class StackHysteresis:
     def __post_init__(self) -> None:
         check_fields(self)
         r, w = self.thresholds, self.weights
+        if len(r) > MAX_THRESHOLDS:
+            raise DesignError(f"thresholds: {len(r)} values; expected at most {MAX_THRESHOLDS} "
+                              "play operators")
+        if not self.creep < MAX_CREEP:
+            raise DesignError(f"creep = {self.creep!r}: expected a creep per decade of time "
+                              f"below {MAX_CREEP:g} (stacks creep 0.01-0.02 per decade)")
         if len(w) != len(r):
             raise DesignError(f"weights: {len(w)} values; expected one for each of the "
                               f"{len(r)} thresholds")

@@ -21,7 +21,8 @@ from cellact.design.file import apply_overrides, design_from_table, design_to_ta
 from cellact.errors import DesignError
 from cellact.units import format_si
 
-__all__ = ["field_at", "with_values", "resolve_key", "resolve_parameter", "value_keys",
+__all__ = ["field_at", "with_values", "with_values_overrides", "element_of", "element_override",
+           "resolve_key", "resolve_parameter", "value_keys",
            "LAYER_SHORT_NAMES", "ALIASES"]
 
 #: Short names of the outermost layer's values: ``k_x`` is ``layer{depth}.k_x``.
@@ -180,6 +181,35 @@ def _element(obj: Any, name: str, index: int, spec: Spec) -> tuple[float, Spec]:
     return values[index], dataclasses.replace(spec, role="number")
 
 
+def element_of(design: Design, key: str) -> tuple[str, int] | None:
+    """(list path, index) when ``key`` names an element of a number list of ``design``
+    (``damping.mode_ratios[1]``); None for any other key. The key is checked."""
+    table, _, last = key.rpartition(".")
+    element = _ELEMENT.match(last)
+    if element is None:
+        return None
+    field_at(design, key)  # checks the path and the list
+    return f"{table}.{element.group('name')}", int(element.group("index"))
+
+
+def element_override(design: Design, key: str, value: float) -> str:
+    """The ``--set`` item that gives the list element ``key`` of ``design`` the ``value``:
+    the whole list, ``damping.mode_ratios=[0.01, 0.03]`` (the elements before it as they
+    stand for, :func:`_filled`)."""
+    return with_values_overrides(design, {key: value})[0]
+
+
+def _table_at(design: Design, path: str) -> Any:
+    """The design object at a table path (``damping``, ``layer2.flexure``)."""
+    obj: Any = design
+    for i, name in enumerate(path.split(".")):
+        if i == 0 and name.startswith("layer") and name[5:].isdigit():
+            obj = design.layers[int(name[5:]) - 1]
+        else:
+            obj = getattr(obj, name)
+    return obj
+
+
 def _filled(obj: Any, name: str, count: int) -> tuple[float, ...]:
     """The list ``name`` of ``obj`` with at least ``count`` elements: a damping's
     ``mode_ratios`` continue with its ``ratio``."""
@@ -194,21 +224,23 @@ def _filled(obj: Any, name: str, count: int) -> tuple[float, ...]:
 
 def with_values(design: Design, values: Mapping[str, float | int]) -> Design:
     """The design with fields set to new SI values (checked like a design file); a key may
-    name an element of a number list (``damping.mode_ratios[1]``, ``zeta_2``)."""
+    name an element of a number list (``damping.mode_ratios[1]``)."""
+    return design_from_table(apply_overrides(design_to_table(design),
+                                             with_values_overrides(design, values)))
+
+
+def with_values_overrides(design: Design, values: Mapping[str, float | int]) -> list[str]:
+    """The ``KEY=VALUE`` overrides that set fields of ``design`` to new SI values."""
     overrides = []
     lists: dict[str, list[float]] = {}
     for key, value in values.items():
-        table, _, last = key.rpartition(".")
-        element = _ELEMENT.match(last)
-        if element:
-            field_at(design, key)  # checks the path
-            name, index = element.group("name"), int(element.group("index"))
-            path = f"{table}.{name}"
+        element = element_of(design, key)
+        if element is not None:
+            path, index = element
             if path not in lists:
-                owner = getattr(design, table) if table in _TOP_TABLES else None
-                lists[path] = list(_filled(owner, name, index + 1)) if owner is not None \
-                    else []
-            lists[path] += [lists[path][-1]] * (index + 1 - len(lists[path]))
+                table, _, name = path.rpartition(".")
+                lists[path] = list(_filled(_table_at(design, table), name, index + 1))
+            lists[path] += lists[path][-1:] * (index + 1 - len(lists[path]))
             lists[path][index] = float(value)
             continue
         _, spec = field_at(design, key)
@@ -225,4 +257,4 @@ def with_values(design: Design, values: Mapping[str, float | int]) -> Design:
             raise DesignError(f"{key}: only numeric values can be varied")
     overrides += [f"{path}=[{', '.join(repr(v) for v in items)}]"
                   for path, items in lists.items()]
-    return design_from_table(apply_overrides(design_to_table(design), overrides))
+    return overrides

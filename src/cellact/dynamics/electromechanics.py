@@ -171,6 +171,7 @@ def electrical_port(design: Design, model: LinearModel) -> ElectricalPort:
         When the design gives no stack capacitance, or one at or below k_pzt β².
     """
     per_stack = blocked_capacitance(design.stack)
+    _check_size(model)  # before K_s, which is formed densely
     count = stack_count(design)
     assert design.stack.capacitance is not None  # checked by blocked_capacitance
     e = model.energy_factor
@@ -185,6 +186,13 @@ def electrical_port(design: Design, model: LinearModel) -> ElectricalPort:
         stack_share=how)
 
 
+def _check_size(model: LinearModel) -> None:
+    """Refuse a model too large for the dense port (before any n x n array is formed)."""
+    if model.ndof > DENSE_PORT_LIMIT:
+        raise ModelError(f"the electrical port of a {model.ndof}-coordinate model: it is "
+                         f"solved densely, for up to {DENSE_PORT_LIMIT} coordinates")
+
+
 def port_matrices(model: LinearModel) -> tuple[Array, Array, Array]:
     """(M, C, K) of ``model`` in the energy convention, dense (n, n) each.
 
@@ -193,9 +201,7 @@ def port_matrices(model: LinearModel) -> tuple[Array, Array, Array]:
     ModelError
         For a model of more than :data:`DENSE_PORT_LIMIT` coordinates.
     """
-    if model.ndof > DENSE_PORT_LIMIT:
-        raise ModelError(f"the electrical port of a {model.ndof}-coordinate model: it is "
-                         f"solved densely, for up to {DENSE_PORT_LIMIT} coordinates")
+    _check_size(model)
     e = model.energy_factor
     return tuple(e * x for x in model.dense())  # type: ignore[return-value]
 

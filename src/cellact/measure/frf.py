@@ -37,7 +37,7 @@ ESTIMATORS = ("H1", "H2")
 MIN_AVERAGES = 8
 #: Records up to this many samples keep their input, so that a fit can pass its model
 #: through the same estimate (:class:`WelchEstimate`); longer ones are fitted to H itself.
-MAX_KEPT_SAMPLES = 2**22
+MAX_KEPT_SAMPLES = 2**20
 
 
 @dataclass(frozen=True)
