@@ -1165,7 +1165,7 @@ def _transducer() -> list[Case]:
              expect=("stack.capacitance",)),
         Case("resources", "impedance of 1e5 units", ("impedance", "--set",
                                                      "chain.units=100000"),
-             expect=("200000-coordinate model", "up to 600 coordinates")),
+             expect=("a chain of 100,000 units", "up to 600 coordinates")),
         Case("resources", "power of 1e5 units", ("power", "--set", "chain.units=100000"),
              expect=("coordinate model",)),
         Case("resources", "impedance of 1000 units", ("impedance", "--set", "chain.units=1000"),

@@ -177,9 +177,10 @@ def analyze_impedance(design: Design, frequency_hz: Array, formulation: str = "d
     ModelError
         When the formulation cannot describe the design.
     """
-    from cellact.dynamics.electromechanics import blocked_capacitance
+    from cellact.dynamics.electromechanics import blocked_capacitance, check_port_size
     from cellact.dynamics.formulations import linearize
 
     blocked_capacitance(design.stack)  # the design's fault first, before any model
+    check_port_size(design)
     model = linearize(design, formulation, bias_voltage)
     return impedance(model, electrical_port(design, model), frequency_hz)

@@ -386,10 +386,11 @@ def analyze_power(design: Design, frequency_hz: Array | None = None,
     DesignError
         Without a usable stack capacitance, or a bias outside the stack's voltages.
     """
-    from cellact.dynamics.electromechanics import blocked_capacitance
+    from cellact.dynamics.electromechanics import blocked_capacitance, check_port_size
     from cellact.dynamics.formulations import linearize
 
     blocked_capacitance(design.stack)
+    check_port_size(design)
     bias = design.stack.max_voltage / 2 if bias_voltage is None else float(bias_voltage)
     low, high, largest = drive_limits(design, bias)
     if not low <= bias <= high:
@@ -422,9 +423,15 @@ def power_map(design: Design, band_hz: tuple[float, float], points: int = 200,
         For a bad band or too few points.
     """
     from cellact.analysis.frequency import log_grid
-    from cellact.dynamics.electromechanics import open_circuit_modes
+    from cellact.dynamics.electromechanics import (
+        blocked_capacitance,
+        check_port_size,
+        open_circuit_modes,
+    )
     from cellact.dynamics.formulations import linearize
 
+    blocked_capacitance(design.stack)
+    check_port_size(design)
     bias = design.stack.max_voltage / 2 if bias_voltage is None else float(bias_voltage)
     _, _, largest = drive_limits(design, bias)
     if not largest > 0:

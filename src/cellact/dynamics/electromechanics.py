@@ -42,7 +42,7 @@ from cellact.units import format_quantity
 
 __all__ = ["ElectricalPort", "stack_count", "blocked_capacitance", "stack_stiffness",
            "electrical_port", "port_matrices", "displacement_per_volt", "admittance",
-           "open_circuit_modes", "DENSE_PORT_LIMIT"]
+           "open_circuit_modes", "check_port_size", "DENSE_PORT_LIMIT"]
 
 Array = NDArray[np.float64]
 CArray = NDArray[np.complex128]
@@ -184,6 +184,22 @@ def electrical_port(design: Design, model: LinearModel) -> ElectricalPort:
         dielectric_loss_tangent=float(design.stack.dielectric_loss_tangent),
         mechanical_loss_tangent=float(design.stack.mechanical_loss_tangent),
         stack_share=how)
+
+
+def check_port_size(design: Design) -> None:
+    """Refuse, before a model is built, a design whose model is too large for the dense
+    port: every unit of the chain has at least two coordinates.
+
+    Raises
+    ------
+    ModelError
+        For a chain of more than half :data:`DENSE_PORT_LIMIT` units.
+    """
+    units = design.chain.units
+    if 2 * units > DENSE_PORT_LIMIT:
+        raise ModelError(f"the electrical port of a chain of {units:,} units (at least "
+                         f"{2 * units:,} coordinates): it is solved densely, for up to "
+                         f"{DENSE_PORT_LIMIT} coordinates ({DENSE_PORT_LIMIT // 2} units)")
 
 
 def _check_size(model: LinearModel) -> None:

@@ -49,7 +49,8 @@ class WelchEstimate:
     41 Hz so that a fit finds ζ 9 % high and f0/V 0.4 % low). A model passed through the
     same estimate has the same bias, so fitting it to the estimate removes it: the model's
     output to the measured input is computed by FFT convolution, y = IFFT(H(f) X(f)), zero
-    padded to :attr:`padded` samples (the record is taken to start at rest), then cut into
+    padded to :attr:`padded` samples (the record is taken to start at rest at its first
+voltage, so the model is driven by the change from it), then cut into
     the same segments, detrended, windowed and averaged as the measurement (docs/
     identification.md, "Fitting through the estimator").
 
@@ -92,7 +93,8 @@ class WelchEstimate:
         fx = _segment_spectra(self.input, self.nperseg, self.noverlap, self.window,
                               self.detrend)
         assert fx is not None  # the window was accepted when the estimate was made
-        return np.fft.rfft(self.input, self.padded), fx[:, self.keep]
+        # the record starts at rest at its first voltage: the model sees the change from it
+        return np.fft.rfft(self.input - self.input[0], self.padded), fx[:, self.keep]
 
     def apply(self, response: NDArray[np.complex128]) -> NDArray[np.complex128]:
         """The estimate a noiseless measurement of a system of frequency response
