@@ -122,6 +122,9 @@ class PowerResult:
         powers are no prediction of the actuator's (:meth:`linearity_note`).
     flat_rotation : float
         θ0 − |φ_bias|: a rotation amplitude this large takes the units through flat.
+    quadratic_drag : bool
+        Whether the load has a quadratic drag (the response is then not proportional to the
+        swing).
     within_limits : bool ndarray
         Drive inside the stack's voltages and stress below yield.
     mass : float
@@ -158,6 +161,7 @@ class PowerResult:
     rotation: Array = field(default_factory=lambda: np.zeros((0, 0)))
     rotation_limit: float = math.inf
     flat_rotation: float = math.inf
+    quadratic_drag: bool = False
 
     def linearity_note(self, i: int = 0, j: int = 0) -> str | None:
         """A warning when point (i, j) turns the units past the linear range, with the swing
@@ -171,8 +175,10 @@ class PowerResult:
         return (f"at {2 * float(self.amplitude_v[i]):.4g} V peak to peak and "
                 f"{float(self.frequency_hz[j]):.4g} Hz the units turn {ratio:.3g} x the "
                 f"linear range ({self.rotation_limit:.3g} rad){flat}: these are the linear "
-                f"model's powers, not a prediction of the actuator's; {inside:.3g} V peak to "
-                "peak stays inside it")
+                f"model's powers, not a prediction of the actuator's; it needs a swing "
+                f"below {inside:.3g} V peak to peak" + (
+                    " (less with the wing's quadratic drag, which weakens at smaller swings)"
+                    if self.quadratic_drag else ""))
 
     @property
     def losses(self) -> Array:
@@ -369,7 +375,8 @@ def drive_power(design: Design, model: LinearModel, port: ElectricalPort,
         resonances_hz=np.sqrt(np.clip(w2s, 0.0, None)) / (2 * math.pi),
         yield_strength=sigma_y, voltage_range=(low, high), notes=tuple(notes),
         stack_share=port.stack_share, rotation=phi, rotation_limit=rotation_limit(outer.theta0),
-        flat_rotation=outer.theta0 - abs(float(model.operating_point.get("phi", 0.0))))
+        flat_rotation=outer.theta0 - abs(float(model.operating_point.get("phi", 0.0))),
+        quadratic_drag=bool(terms.drag))
 
 
 def analyze_power(design: Design, frequency_hz: Array | None = None,
