@@ -1167,13 +1167,27 @@ def _transducer() -> list[Case]:
                                                      "chain.units=100000"),
              expect=("a chain of 100,000 units", "up to 600 coordinates")),
         Case("resources", "power of 1e5 units", ("power", "--set", "chain.units=100000"),
-             expect=("coordinate model",)),
+             expect=("a chain of 100,000 units",)),
         Case("resources", "impedance of 1000 units", ("impedance", "--set", "chain.units=1000"),
              expect=("coordinate",)),
         Case("resources", "impedance of 1e6 units", ("impedance", "--set",
                                                      "chain.units=1000000"), expect=("units",)),
         Case("resources", "power of 1000 units", ("power", "--set", "chain.units=1000"),
              expect=("coordinate",)),
+        Case("resources", "power of 300 units at 1e5 points", (
+            "power", "--set", "chain.units=300", "--points", "100000"),
+             expect=("would need", "602-coordinate model", "--max-memory")),
+        Case("resources", "impedance of 300 units past the time limit", (
+            "impedance", "--set", "chain.units=300", "--points", "2000", "--max-time", "10 s"),
+             expect=("would take about", "--max-time")),
+        Case("resources", "impedance max memory one byte", ("impedance", "--max-memory", "1 B"),
+             expect=("would need", "--max-memory")),
+        Case("resources", "power max memory one byte", ("power", "--max-memory", "1 B"),
+             expect=("would need", "--max-memory")),
+        Case("resources", "power max time zero", ("power", "--max-time", "0 s"),
+             expect=("--max-time",)),
+        Case("resources", "impedance max time text", ("impedance", "--max-time", "lots"),
+             expect=("--max-time",)),
     ]
     # impedance and power: outputs
     for command in ("impedance", "power"):
@@ -1239,8 +1253,8 @@ def _transducer() -> list[Case]:
         ("1e400 digits", good_loop() + b"1," + b"9" * 400 + b"\n", ("not a finite number",)),
         ("subnormal displacement", _loop(_loop_rows(disp=lambda i: 1e-320 * i)),
          ("loop.csv",)),
-        ("a million rows", b"voltage [V],displacement [um]\n" + b"1,2\n" * 1_000_001,
-         ("more than 1,000,000 data rows",)),
+        ("200001 rows", b"voltage [V],displacement [um]\n" + b"1,2\n" * 200_001,
+         ("more than 200,000 data rows",)),
     ]
     for name, data, expect in loops:
         cases.append(Case("data", f"fit-hysteresis-{name}", ("fit-hysteresis", "loop.csv"),
@@ -1319,6 +1333,8 @@ def _transducer() -> list[Case]:
          ("weights[0]",)),
         ("first weight negative", _hysteresis(weights='["-5 nm/V"' + ', "4 nm/V"' * 7 + "]"),
          ("weights[0]",)),
+        ("first weight tiny", _hysteresis(weights='["1e-30 nm/V"' + ', "4 nm/V"' * 7 + "]"),
+         ("stack.hysteresis.weights[0]", "below 1e-09 of the sum")),
         ("thresholds not increasing", _hysteresis(
             thresholds='["0 V", "20 V", "10 V", "30 V", "40 V", "50 V", "60 V", "70 V"]'),
          ("thresholds[2]", "expected more than thresholds[1]")),
@@ -1387,7 +1403,8 @@ def _transducer() -> list[Case]:
     cases += [Case("options", f"servo compensate {name}", ("servo", "d.toml", "--compensate",
                                                             *args), (("d.toml", hyst),), expect)
               for name, args, expect in (
-        ("approach unknown", ("--approach", "sideways"), ("--approach sideways",)),
+        ("approach unknown", ("--approach", "sideways"),
+         ("--approach", "expected reversal, loading, or a voltage")),
         ("approach empty", ("--approach", ""), ("--approach",)),
         ("approach 1000 V", ("--approach", "1000 V"), ("--approach",)),
         ("approach negative", ("--approach", "-5 V"), ("--approach",)),
@@ -1401,8 +1418,7 @@ def _transducer() -> list[Case]:
                      '"30 V", "20 V", "10 V"]'), ("thresholds[2]",)),
     )]
     cases.append(Case("options", "servo compensate without hysteresis",
-                      ("servo", "--compensate", "--approach", "sideways"), (),
-                      ("--approach",)))
+                      ("servo", "--compensate"), (), ("--compensate", "stack.hysteresis")))
     # damping.mode_ratios and zeta_K
     ratios = [
         ("mode ratio one", ("damping.mode_ratios=[0.01, 1.0]",), ("mode_ratios[1]", "below 1")),
@@ -1420,9 +1436,12 @@ def _transducer() -> list[Case]:
         ("mode ratios table", ("damping.mode_ratios={a=1}",), ("mode_ratios",)),
         ("mode ratios 100000", ("damping.mode_ratios=[" + ",".join(["0.01"] * 6000) + "]",),
          ("mode_ratios",)),
-        ("index past the list", ("damping.mode_ratios=[0.01, 0.02]",
-                                 "damping.mode_ratios[99]=0.03"), ("mode_ratios[99]",)),
-        ("index without a list", ("damping.mode_ratios[1]=0.03",), ("mode_ratios[1]",)),
+        ("index past the list above one", ("damping.mode_ratios=[0.01, 0.02]",
+                                           "damping.mode_ratios[99]=1.5"),
+         ("mode_ratios[99]",)),
+        ("index without a list nan", ("damping.mode_ratios[1]=nan",), ("mode_ratios[1]",)),
+        ("index after a bad list", ("damping.mode_ratios=[0.01, 1.5]",
+                                    "damping.mode_ratios[2]=0.03"), ("mode_ratios[1]",)),
         ("index value one", ("damping.mode_ratios=[0.01, 0.02]", "damping.mode_ratios[1]=1"),
          ("mode_ratios[1]",)),
         ("index value text", ("damping.mode_ratios=[0.01, 0.02]",
@@ -1471,14 +1490,16 @@ def _transducer() -> list[Case]:
         ("bootstrap text", ("--bootstrap", "lots"), ("--bootstrap",)),
         ("fit zeta_0", ("--fit", "zeta_0"), ("zeta_0",)),
         ("fit zeta_99999", ("--fit", "zeta_99999"), ("zeta_99999",)),
-        ("fit zeta_1 twice", ("--fit", "zeta_1,zeta_1"), ("zeta_1",)),
-        ("fit zeta and mode ratio", ("--fit", "zeta_1,damping.mode_ratios[0]"), ("--fit",)),
+        ("fit zeta_1 twice", ("--fit", "zeta_1,zeta_1"), ("damping.mode_ratios[0]", "twice")),
+        ("fit zeta and mode ratio", ("--fit", "zeta_1,damping.mode_ratios[0]"),
+         ("damping.mode_ratios[0]", "twice")),
         ("fit zeta_1 and junk", ("--fit", "zeta_1,zeta_2,force_per_volt,nosuch"),
          ("nosuch",)),
         ("fit mode ratio index past", ("--fit", "damping.mode_ratios[99]"),
-         ("mode_ratios[99]",)),
+         ("damping.mode_ratios[99]", "2 modes")),
+        ("fit zeta_50", ("--fit", "zeta_50"), ("damping.mode_ratios[49]", "2 modes")),
         ("fit zeta bounds above one", ("--fit", "zeta_1", "--bounds", "zeta_1=0.5..2"),
-         ("--bounds",)),
+         ("--bounds", "below 1")),
         ("fit zeta bounds negative", ("--fit", "zeta_1", "--bounds", "zeta_1=-1..0.5"),
          ("--bounds",)),
         ("fit insist bootstrap 1e9", ("--insist", "--fit", "zeta_1,zeta_2,force_per_volt",
@@ -1491,8 +1512,7 @@ def _transducer() -> list[Case]:
 
 #: Cases that still fail, with whose work they wait for: marked ``xfail(strict=True)``, so
 #: that each one that starts to pass says so (and is then taken out of this table).
-WAITING: dict[str, str] = {
-}
+WAITING: dict[str, str] = {}
 
 
 @functools.cache

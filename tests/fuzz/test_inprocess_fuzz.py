@@ -176,3 +176,32 @@ def test_frf_of_a_constant_or_a_sine_is_a_value_or_a_data_error(frequency: float
     t = np.arange(2000) / 1000.0
     x = np.sin(2 * np.pi * frequency * t)
     _ok_or_cellact(estimate_frf, TimeRecord(t, x, x, "generated"), fmin=1.0)
+
+
+_loop_headers = st.lists(st.sampled_from(
+    ["voltage [V]", "voltage [kV]", "voltage", "displacement [um]", "displacement [nm]",
+     "displacement [V]", "disp (m)", "drive [mV]", "x", "", "voltage [m]"]),
+    min_size=0, max_size=3)
+
+
+@FUZZ
+@given(_loop_headers, st.lists(st.lists(_cells, min_size=1, max_size=3), max_size=40),
+       st.booleans(), st.integers(min_value=-1, max_value=70))
+def test_loop_files(headers: list[str], rows: list[list[str]], regular: bool,
+                    thresholds: int) -> None:
+    """``fit-hysteresis``'s reader and fit on generated loop files: a fit or a cellact
+    error, never another exception or a warning."""
+    from cellact.analysis.hysteresis_fit import fit_hysteresis
+    from cellact.cli.hysteresis import read_loop
+
+    if regular:  # a triangular sweep: only the header and the second column vary
+        rows = [[f"{150 * (1 - abs(2 * ((i / 20) % 1) - 1)):.3f}", *row[:1]]
+                for i, row in enumerate(rows * 4)]
+    text = "\n".join([",".join(headers)] + [",".join(r) for r in rows]) + "\n"
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "loop.csv"
+        path.write_text(text, encoding="utf-8")
+        loop = _ok_or_cellact(read_loop, path)
+    if loop is not None:
+        fit = _ok_or_cellact(fit_hysteresis, *loop, thresholds)
+        assert fit is None or all(math.isfinite(w) for w in fit.hysteresis.weights)

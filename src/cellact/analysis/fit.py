@@ -159,8 +159,10 @@ def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: 
     if not parameters:
         raise DesignError("fit: give at least one parameter (--fit k_x,k_y)")
     keys = [resolve_parameter(design, p) for p in parameters]
-    if len(set(keys)) != len(keys):
-        raise DesignError("fit: a parameter is named twice")
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise DesignError(f"--fit: {twice[0]} is named twice")
+    _check_mode_ratios(design, keys, formulation)
     records = [FitRecord(frf)] if isinstance(frf, FRFRecord) else list(frf)
     if not records:
         raise DesignError("fit: give at least one record")
@@ -284,6 +286,21 @@ def fit_model(design: Design, frf: FRFRecord | Sequence[FitRecord], parameters: 
         alternatives=alternatives, model_responses=tuple(best), bootstrap_ci95=boot_ci,
         bootstrap_samples=0 if boot is None else len(boot),
     )
+
+
+def _check_mode_ratios(design: Design, keys: Sequence[str], formulation: str) -> None:
+    """Refuse the damping ratio of a mode the model does not have (``zeta_50`` of a model
+    with 2 modes), which no data could identify."""
+    from cellact.design.paths import element_of
+
+    for key in keys:
+        element = element_of(design, key)
+        if element is None or not element[0].endswith("mode_ratios"):
+            continue
+        modes = linearize(design, formulation).ndof
+        if element[1] >= modes:
+            raise DesignError(f"--fit {key}: the model has {modes} modes; expected zeta_1 to "
+                              f"zeta_{modes}")
 
 
 def _block_length(frf: FRFRecord) -> int:

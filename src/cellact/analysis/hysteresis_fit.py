@@ -126,7 +126,10 @@ def fit_hysteresis(voltage: ArrayLike, displacement: ArrayLike, thresholds: int 
     scale[scale == 0] = 1.0
     d_scale = float(np.max(np.abs(d - np.mean(d)))) or 1.0
     lower = np.r_[-np.inf, np.zeros(len(r))]
-    sol = lsq_linear(basis / scale, d / d_scale, bounds=(lower, np.full(len(r) + 1, np.inf)),
+    # The bounded problem on the (1 + m) x (1 + m) triangle of a QR factorisation: the same
+    # minimiser (||Ax - b||² = ||Rx - Qᵀb||² + a constant), in time linear in the samples.
+    q, tri = np.linalg.qr(basis / scale)
+    sol = lsq_linear(tri, q.T @ (d / d_scale), bounds=(lower, np.full(len(r) + 1, np.inf)),
                      method="bvls", tol=1e-12)
     coef = sol.x / scale * d_scale
     offset, w = float(coef[0]), coef[1:]

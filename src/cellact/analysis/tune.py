@@ -8,6 +8,7 @@ flat or square. The sensitivity df/dp at the solution is by central differences.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -181,13 +182,33 @@ def starts_and_bounds(design: Design, keys: Sequence[str],
         if spec.role not in ("quantity", "number") or value is None or value <= 0:
             raise DesignError(f"{option} {key}: needs a positive numeric starting value in "
                               "the design")
-        b = (bounds or {}).get(key, (value / factor, value * factor))
+        given = (bounds or {}).get(key)
+        b = given if given is not None else (_valid(design, key, value, 1 / factor),
+                                             _valid(design, key, value, factor))
         if not 0 < b[0] < b[1]:
             raise DesignError(f"--bounds {key}: expected 0 < low < high")
+        if given is not None:
+            for end in b:
+                try:
+                    with_values(design, {key: end})
+                except DesignError as exc:
+                    raise DesignError(f"--bounds {key}: {exc}") from None
         x0.append(float(value))
         lo.append(float(b[0]))
         hi.append(float(b[1]))
     return x0, lo, hi
+
+
+def _valid(design: Design, key: str, value: float, factor: float) -> float:
+    """``value`` x ``factor``, or nearer ``value`` (the factor's square root, repeatedly)
+    when the design refuses that value (a damping ratio of 1 or more): a default bound."""
+    for _ in range(8):
+        try:
+            with_values(design, {key: value * factor})
+            return value * factor
+        except DesignError:
+            factor = math.sqrt(factor)
+    return value
 
 
 def match_frequencies(design: Design, targets: Sequence[Target], free: Sequence[str],

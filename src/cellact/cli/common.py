@@ -108,15 +108,15 @@ def _resolve_sets(load: Callable[[list[str]], Design], sets: list[str]) -> list[
     if not any(special(item.partition("=")[0].strip()) for item in sets):
         return sets
     base = load([])
-    out = []
+    out: list[str] = []
     for item in sets:
         key, sep, value = item.partition("=")
         if special(key.strip()) and sep:
             path = resolve_key(base, key, "--set")
             item = f"{path}={value}"
-            if element_of(base, path) is not None:
-                item = element_override(base, path, parse_number(value.strip().strip('"'),
-                                                                 f"--set {path}"))
+            if element_of(base, path) is not None:  # the list as the items before left it
+                item = element_override(load(out), path, parse_number(
+                    value.strip().strip('"'), f"--set {path}"))
         out.append(item)
     return out
 

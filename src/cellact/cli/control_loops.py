@@ -140,6 +140,9 @@ def _servo(tx, targets, file, set_, json, compensator, design_, bandwidth, gm, p
 
     figure_t, loop_t, design_t = targets
     design = read_design(file, set_, LOOP_DESIGN)
+    if compensate and design.stack.hysteresis is None:
+        raise DesignError("--compensate: the design has no [stack.hysteresis], so there is "
+                          "nothing to compensate (fit one with cellact fit-hysteresis)")
     if design.servo is not None:
         if compensator is None and not design_:
             compensator = design.servo.compensator
@@ -272,10 +275,14 @@ def _approach(design, text: str, reference: float, input: str, output: str) -> f
         return reversal_approach(design, reference, input, output)
     if word == "loading":
         return 0.0
-    volts = quantity(text, "voltage", "--approach")
+    expected = (f"--approach {text[:40]}: expected reversal, loading, or a voltage from 0 V "
+                f"to the stack's maximum of {design.stack.max_voltage:g} V")
+    try:
+        volts = quantity(text, "voltage", "--approach")
+    except DesignError:
+        raise DesignError(expected) from None
     if not 0 <= volts <= design.stack.max_voltage:
-        raise DesignError(f"--approach {text[:40]}: expected reversal, loading, or a voltage "
-                          f"from 0 V to the stack's maximum of {design.stack.max_voltage:g} V")
+        raise DesignError(expected)
     return volts
 
 

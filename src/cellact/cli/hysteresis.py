@@ -39,8 +39,8 @@ _KINDS = {"voltage": ("voltage", "V"), "displacement": ("length", "um")}
 #: Largest loop file read, bytes (read row by row: its rows are never all in memory).
 MAX_BYTES = 64 * 2**20
 #: Most data rows of a loop (a quasi-static loop has a few thousand; the fit's time grows
-#: with the samples).
-MAX_ROWS = 1_000_000
+#: with the samples times the operators: 200,000 x 64 take a few seconds).
+MAX_ROWS = 200_000
 
 
 def _column(headers: list[str], wanted: str | None, role: str, source: str) -> int:
@@ -90,8 +90,6 @@ def read_loop(path: Path, voltage_column: str | None = None,
         raise DataError(f"{source}: not a UTF-8 text file; expected a CSV loop") from None
     except csv.Error as exc:
         raise DataError(f"{source}: not a readable CSV file ({str(exc)[:80]})") from None
-    except FileNotFoundError:
-        raise DataError(f"{source}: no such data file") from None
     except OSError as exc:
         raise DataError(f"{source}: cannot read it ({exc.strerror or exc})") from None
 
@@ -100,12 +98,18 @@ def _read_rows(reader, source: str, voltage_column: str | None,  # noqa: ANN001
                displacement_column: str | None,
                parse_unit) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
     """The two columns of a loop from the rows of ``reader``, in SI."""
+    import itertools
+
     header = next(reader, None)
     headers = [h.strip() for h in header] if header is not None else []
+    rows = enumerate(reader, start=2)
+    first = next(((n, r) for n, r in rows if any(c.strip() for c in r)), None)
+    if not any(headers) or first is None:
+        raise DataError(f"{source}: expected a header row and data rows, e.g. "
+                        "'voltage [V],displacement [um]'")
     idx = {role: _column(headers, wanted, role, source) for role, wanted in
-           (("voltage", voltage_column), ("displacement", displacement_column))} \
-        if any(headers) else {}
-    if idx and idx["voltage"] == idx["displacement"]:
+           (("voltage", voltage_column), ("displacement", displacement_column))}
+    if idx["voltage"] == idx["displacement"]:
         raise DataError(f"{source}: the column {headers[idx['voltage']][:40]!r} is chosen for "
                         "both the voltage and the displacement")
     factors = {}
@@ -121,12 +125,9 @@ def _read_rows(reader, source: str, voltage_column: str | None,  # noqa: ANN001
         except DesignError as exc:
             raise DataError(str(exc)) from None
     columns: dict[str, list[float]] = {"voltage": [], "displacement": []}
-    line = 1
-    for line, row in enumerate(reader, start=2):
+    for line, row in itertools.chain([first], rows):
         if not any(c.strip() for c in row):
             continue
-        if not idx:
-            break
         if len(row) != len(headers):
             raise DataError(f"{source}: line {line} has {len(row)} values; the header has "
                             f"{len(headers)} columns")
@@ -143,9 +144,6 @@ def _read_rows(reader, source: str, voltage_column: str | None,  # noqa: ANN001
                 raise DataError(f"{source}: line {line}: the {role} {row[i][:40]!r} is not a "
                                 "finite number")
             columns[role].append(x * factors[role])
-    if not idx or not columns["voltage"]:
-        raise DataError(f"{source}: expected a header row and data rows, e.g. "
-                        "'voltage [V],displacement [um]'")
     return np.array(columns["voltage"]), np.array(columns["displacement"])
 
 

@@ -12,6 +12,9 @@ import typer
 from cellact.cli.app import FileArg, JsonOpt, SetOpt, app
 from cellact.cli.common import (
     ForceOpt,
+    MaxMemoryOpt,
+    MaxTimeOpt,
+    check_budget,
     check_voltage,
     design_inputs,
     out,
@@ -25,6 +28,7 @@ from cellact.cli.common import (
 from cellact.errors import DesignError
 
 if TYPE_CHECKING:
+    from cellact.analysis.budget import Estimate
     from cellact.analysis.power import OperatingPoint, PowerResult
 
 __all__ = ["impedance", "power"]
@@ -41,6 +45,39 @@ GRID_AMPLITUDES = 16
 FminOpt = Annotated[str, typer.Option(help="Lowest frequency (Hz).")]
 FmaxOpt = Annotated[str, typer.Option(help="Highest frequency (Hz).")]
 PointsOpt = Annotated[int, typer.Option(help="Frequency points (log spaced).")]
+
+
+#: Seconds of one dense complex solve of the port, per frequency and per cubed coordinate
+#: (LAPACK's zgesv, measured: 14 ms at 600 coordinates), and per frequency.
+_SOLVE_S_N3, _SOLVE_S = 7e-11, 2e-6
+#: Complex entries of the port's batched solve at once
+#: (:data:`cellact.dynamics.electromechanics._CHUNK`).
+_CHUNK = 1 << 22
+
+
+def _port_budget(design: Any, frequencies: int, columns: int = 1, amplitudes: int = 0,
+                 runs: int = 1) -> Estimate:
+    """What the dense electrical port takes over ``frequencies`` (``runs`` times): one
+    complex n x n solve a frequency with ``columns`` right-hand sides, and for ``power`` the
+    (amplitudes x frequencies x n) complex states and their quadratic forms."""
+    from cellact.analysis.budget import Estimate
+
+    n = 2 * design.chain.units + (0 if design.load is None else 2)
+    batch = min(float(frequencies) * n * n, float(_CHUNK))
+    memory = 16.0 * (3 * batch + frequencies * n * columns + 4.0 * amplitudes * frequencies * n)
+    seconds = runs * frequencies * (_SOLVE_S + _SOLVE_S_N3 * n**3)
+    what = (f"{frequencies:,} frequencies of the electrical port of a {n:,}-coordinate model"
+            + (f" x {amplitudes} amplitudes" if amplitudes else ""))
+    return Estimate(what, memory, seconds)
+
+
+def _port_checks(design: Any) -> None:
+    """The design's faults before any estimate: a usable capacitance, a chain the dense
+    port can solve."""
+    from cellact.dynamics.electromechanics import blocked_capacitance, check_port_size
+
+    blocked_capacitance(design.stack)
+    check_port_size(design)
 
 
 def _band(fmin: str, fmax: str, points: int) -> tuple[float, float]:
@@ -64,7 +101,8 @@ def impedance(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
               csv_: Annotated[bool, typer.Option("--csv", help="Print CSV.")] = False,
               figure: Annotated[Path | None, typer.Option(
                   help="Write an admittance figure (.png, .svg or .pdf).")] = None,
-              force: ForceOpt = False) -> None:
+              force: ForceOpt = False, max_memory: MaxMemoryOpt = "2 GiB",
+              max_time: MaxTimeOpt = "1 h") -> None:
     """Electrical admittance Y = I/V of the stacks' port, with the short-circuit resonances,
     open-circuit antiresonances and each mode's effective coupling k_eff."""
     from cellact.analysis.frequency import log_grid
@@ -78,6 +116,8 @@ def impedance(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
         design = read_design(file, set_)
         low, high = _band(fmin, fmax, points)
         volts = check_voltage(design, quantity(bias, "voltage", "--bias"), "--bias")
+        _port_checks(design)
+        check_budget(_port_budget(design, points), max_memory, max_time)
         result = analyze_impedance(design, log_grid(low, high, points), bias_voltage=volts)
         if figure_t is not None:
             from cellact.plots.transducer import admittance_figure  # matplotlib: for a figure
@@ -202,11 +242,14 @@ def power(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
           figure: Annotated[Path | None, typer.Option(
               help="Write power and efficiency against frequency at the largest --voltage "
                    "(.png, .svg or .pdf).")] = None,
-          force: ForceOpt = False) -> None:
+          force: ForceOpt = False, max_memory: MaxMemoryOpt = "2 GiB",
+          max_time: MaxTimeOpt = "1 h") -> None:
     """Amplifier power (real, reactive), peak current, power into the load, efficiency and
     W/kg under V(t) = bias + V_a cos ωt, and the best efficiency and the largest load power
     within the voltage and hinge-stress limits over --fmin..--fmax. Without FILE: the
     flapping-wing design."""
+    import dataclasses
+
     import numpy as np
 
     from cellact.analysis.power import (
@@ -236,6 +279,15 @@ def power(file: FileArg = None, set_: SetOpt = None, json: JsonOpt = False,
         if freq is not None and not 0 < freq[0] <= MAX_FREQUENCY:
             raise DesignError(f"--frequency {frequency}: expected a positive frequency up to "
                               f"{MAX_FREQUENCY / 1e9:g} GHz")
+        _port_checks(design)
+        marks = 2 * (2 * design.chain.units + 2)  # resonances added to the grid
+        grid_cost = _port_budget(design, points + marks, 2, GRID_AMPLITUDES,
+                                 2 if figure_t is not None else 1)
+        table_cost = _port_budget(design, 1, 2, len(amps))
+        check_budget(dataclasses.replace(grid_cost, memory=max(grid_cost.memory,
+                                                               table_cost.memory),
+                                         seconds=grid_cost.seconds + table_cost.seconds),
+                     max_memory, max_time)
         table = analyze_power(design, freq, amps, volts)
         grid = power_map(design, (low, high), points, GRID_AMPLITUDES, volts)
         if figure_t is not None:

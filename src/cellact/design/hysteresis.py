@@ -18,11 +18,14 @@ from cellact.design.fields import check_fields, number, quantities, quantity
 from cellact.errors import DesignError
 from cellact.units import format_quantity
 
-__all__ = ["StackHysteresis", "MAX_THRESHOLDS", "MAX_CREEP"]
+__all__ = ["StackHysteresis", "MAX_THRESHOLDS", "MAX_CREEP", "MIN_LINEAR_SHARE"]
 
 #: Most play operators of one model (``fit-hysteresis --thresholds`` fits at most 64): every
 #: simulated sample updates each of them, and a step run holds (samples x operators) arrays.
 MAX_THRESHOLDS = 256
+#: Smallest w_0 over the sum of the weights (as ``fit-hysteresis`` fits): the inverse's
+#: first weight is 1/w_0, so a smaller one makes it amplify the error by more than 1e9.
+MIN_LINEAR_SHARE = 1e-9
 #: Largest creep per decade: piezoceramic stacks creep 1-2 % of their stroke per decade of
 #: time, a few percent at most; 1 (100 % per decade) is no creep law but a typing error.
 MAX_CREEP = 1.0
@@ -82,3 +85,9 @@ class StackHysteresis:
                     f"weights[{i}]: the sum of weights[0..{i}] is "
                     f"{format_quantity(total, 'displacement_per_volt')}; expected more than "
                     f"zero for every prefix, or the model has no inverse")
+        if not w[0] > MIN_LINEAR_SHARE * total:
+            raise DesignError(
+                f"weights[0] = {format_quantity(w[0], 'displacement_per_volt')}: below "
+                f"{MIN_LINEAR_SHARE:g} of the sum of the weights "
+                f"({format_quantity(total, 'displacement_per_volt')}); expected a linear "
+                "weight w_0 the inverse can divide by (its gain is 1/w_0)")

@@ -50,17 +50,20 @@ class WelchEstimate:
     same estimate has the same bias, so fitting it to the estimate removes it: the model's
     output to the measured input is computed by FFT convolution, y = IFFT(H(f) X(f)), zero
     padded to :attr:`padded` samples (the record is taken to start at rest at its first
-voltage, so the model is driven by the change from it), then cut into
-    the same segments, detrended, windowed and averaged as the measurement (docs/
-    identification.md, "Fitting through the estimator").
+    voltage, so the model is driven by the change from it), then cut into the same
+    segments, detrended, windowed and averaged as the measurement (docs/identification.md,
+    "Fitting through the estimator").
 
     Attributes
     ----------
     input : ndarray
         The record's input samples, V.
     sample_rate : float
+        Samples per second.
     nperseg, noverlap : int
+        Samples in a segment, and shared by neighbouring segments.
     window, detrend, estimator : str
+        The window (scipy name), the detrending and H1 or H2.
     keep : ndarray of bool
         The lines of a segment's spectrum the FRF holds.
     """
