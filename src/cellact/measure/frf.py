@@ -35,8 +35,9 @@ __all__ = ["estimate_frf", "welch_segment", "WelchEstimate", "ESTIMATORS", "MIN_
 ESTIMATORS = ("H1", "H2")
 #: The default segment leaves at least this many averages.
 MIN_AVERAGES = 8
-#: Records up to this many samples keep their input, so that a fit can pass its model
-#: through the same estimate (:class:`WelchEstimate`); longer ones are fitted to H itself.
+#: Records up to this many samples keep their input and segment spectra, so that a fit can
+#: pass its model through the same estimate (:class:`WelchEstimate`) and bootstrap the
+#: segments; longer ones are fitted to H itself, with the Jacobian interval only.
 MAX_KEPT_SAMPLES = 2**20
 
 
@@ -207,10 +208,11 @@ def estimate_frf(record: TimeRecord, fmin: float = 0.3, fmax: float | None = Non
     provenance = {**record.provenance(), "estimator": estimator, "window": window,
                   "segment": f"{nperseg / fs:.6g} s", "overlap": f"{100 * overlap:g} %",
                   "averages": str(averages), "band": f"{f[0]:.6g} Hz to {f[-1]:.6g} Hz"}
+    long = len(record.input) > MAX_KEPT_SAMPLES  # too long to keep for the fit
     return FRFRecord(f, h, record.source, np.clip(coherence, 0, 1), estimator,
                      averages=averages, provenance=provenance,
-                     segments=(fx[:, keep], fy[:, keep]),
-                     estimate=None if len(record.input) > MAX_KEPT_SAMPLES else WelchEstimate(
+                     segments=None if long else (fx[:, keep], fy[:, keep]),
+                     estimate=None if long else WelchEstimate(
                          np.asarray(record.input, dtype=float), fs, nperseg, noverlap, window,
                          detrend, estimator, keep))
 

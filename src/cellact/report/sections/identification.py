@@ -48,6 +48,6 @@ def build(context: Context) -> Section:
     section.blocks += fit_table(result, modal)
     section.blocks.append(Plot("fit", "Measured and fitted responses; green: the weighted "
                                "bands.", fit_figure(measured, result)))
-    section.summary = fit_json(result, modal)
+    section.summary = {**fit_json(result, modal), "used": dict(measured.provenance)}
     section.summary.pop("seconds", None)  # a timing: the report is the same on every run
     return section
