@@ -381,6 +381,14 @@ def _check_part(cls: type, table: dict[str, Any], path: str) -> None:
             _check_type(spec, raw, where)
 
 
+def _check_list(raw: Any, shown: str, where: str, what: str) -> None:
+    """A non-empty list of at most :data:`MAX_ITEMS` items (of ``what``, as said)."""
+    if not isinstance(raw, list) or not raw:
+        raise DesignError(f"{shown}: expected a list of {what}")
+    if len(raw) > MAX_ITEMS:
+        raise DesignError(f"{_key(where)}: {len(raw)} values; expected at most {MAX_ITEMS}")
+
+
 def _check_plain_number(raw: Any, shown: str) -> None:
     if isinstance(raw, bool) or not isinstance(raw, (int, float)):
         raise DesignError(f"{shown}: expected a number without a unit")
@@ -397,11 +405,7 @@ def _check_type(spec: Spec, raw: Any, where: str) -> None:
             parse_quantity(raw, spec.kind, _key(where))  # refuses it: says what is expected
     elif spec.role == "quantities":
         assert spec.kind is not None
-        if not isinstance(raw, list) or not raw:
-            raise DesignError(f"{shown}: expected a list of quantities with units, "
-                              'e.g. ["1 g", "2 g"]')
-        if len(raw) > MAX_ITEMS:
-            raise DesignError(f"{_key(where)}: {len(raw)} values; expected at most {MAX_ITEMS}")
+        _check_list(raw, shown, where, 'quantities with units, e.g. ["1 g", "2 g"]')
         for i, item in enumerate(raw):
             if not isinstance(item, str):
                 parse_quantity(item, spec.kind, f"{_key(where)}[{i}]")
@@ -414,11 +418,7 @@ def _check_type(spec: Spec, raw: Any, where: str) -> None:
     elif spec.role == "number":
         _check_plain_number(raw, shown)
     elif spec.role == "numbers":
-        if not isinstance(raw, list) or not raw:
-            raise DesignError(f"{shown}: expected a list of numbers without units, "
-                              "e.g. [0.01, 0.02]")
-        if len(raw) > MAX_ITEMS:
-            raise DesignError(f"{_key(where)}: {len(raw)} values; expected at most {MAX_ITEMS}")
+        _check_list(raw, shown, where, "numbers without units, e.g. [0.01, 0.02]")
         for i, item in enumerate(raw):
             _check_plain_number(item, f"{_key(where)}[{i}] = {quote_value(item)}")
     elif spec.role == "text":
