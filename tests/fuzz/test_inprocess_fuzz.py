@@ -192,7 +192,7 @@ def test_loop_files(headers: list[str], rows: list[list[str]], regular: bool,
     """``fit-hysteresis``'s reader and fit on generated loop files: a fit or a cellact
     error, never another exception or a warning."""
     from cellact.analysis.hysteresis_fit import fit_hysteresis
-    from cellact.cli.hysteresis import read_loop
+    from cellact.measure.readers import read_loop
 
     if regular:  # a triangular sweep: only the header and the second column vary
         rows = [[f"{150 * (1 - abs(2 * ((i / 20) % 1) - 1)):.3f}", *row[:1]]

@@ -293,12 +293,13 @@ def _check_mode_ratios(design: Design, keys: Sequence[str], formulation: str) ->
     with 2 modes), which no data could identify."""
     from cellact.design.paths import element_of
 
-    for key in keys:
-        element = element_of(design, key)
-        if element is None or not element[0].endswith("mode_ratios"):
-            continue
-        modes = linearize(design, formulation).ndof
-        if element[1] >= modes:
+    ratios = {key: e[1] for key in keys
+              if (e := element_of(design, key)) is not None and e[0].endswith("mode_ratios")}
+    if not ratios:
+        return
+    modes = linearize(design, formulation).ndof  # one linearisation for all of them
+    for key, index in ratios.items():
+        if index >= modes:
             raise DesignError(f"--fit {key}: the model has {modes} modes; expected zeta_1 to "
                               f"zeta_{modes}")
 

@@ -271,11 +271,9 @@ def load_terms(design: Design, model: LinearModel) -> LoadTerms:
 
 
 def drive_limits(design: Design, bias_voltage: float) -> tuple[float, float, float]:
-    """(lowest, highest, largest amplitude): the stack's voltages (its minimum, else 0 V;
-    its maximum) and the largest V_a about ``bias_voltage`` inside them."""
-    low = getattr(design.stack, "min_voltage", None)
-    low = 0.0 if low is None else float(low)
-    high = float(design.stack.max_voltage)
+    """(lowest, highest, largest amplitude): the stack's voltages (0 V and its maximum: the
+    stacks are driven unipolar) and the largest V_a about ``bias_voltage`` inside them."""
+    low, high = 0.0, float(design.stack.max_voltage)
     return low, high, max(0.0, min(bias_voltage - low, high - bias_voltage))
 
 

@@ -201,23 +201,19 @@ def _point_json(p: OperatingPoint | None, mass: float) -> dict[str, float] | Non
             "hinge_stress": p.hinge_stress}
 
 
+#: The per-point arrays of a PowerResult that ``power --json`` lists, SI.
+POINT_FIELDS = ("real_power", "reactive_power", "peak_current", "load_power",
+                "structural_loss", "dielectric_loss", "stack_loss", "efficiency",
+                "power_density", "hinge_stress", "rotation")
+
+
 def _rows_json(r: PowerResult) -> list[dict[str, Any]]:
     rows = []
     for i, a in enumerate(r.amplitude_v):
         for j, f in enumerate(r.frequency_hz):
             rows.append({
                 "frequency_hz": float(f), "amplitude": float(a), "peak_to_peak": float(2 * a),
-                "real_power": float(r.real_power[i, j]),
-                "reactive_power": float(r.reactive_power[i, j]),
-                "peak_current": float(r.peak_current[i, j]),
-                "load_power": float(r.load_power[i, j]),
-                "structural_loss": float(r.structural_loss[i, j]),
-                "dielectric_loss": float(r.dielectric_loss[i, j]),
-                "stack_loss": float(r.stack_loss[i, j]),
-                "efficiency": float(r.efficiency[i, j]),
-                "power_density": float(r.power_density[i, j]),
-                "hinge_stress": float(r.hinge_stress[i, j]),
-                "rotation": float(r.rotation[i, j]),
+                **{name: float(getattr(r, name)[i, j]) for name in POINT_FIELDS},
                 "within_limits": bool(r.within_limits[i, j]),
                 "within_linear_range": bool(r.rotation[i, j] <= r.rotation_limit)})
     return rows

@@ -66,7 +66,7 @@ class Damping:
     ratio: float = number("modal damping ratio (modal)", "ζ", default=0.01)
     mode_ratios: tuple[float, ...] | None = numbers(
         "damping ratios of the lowest modes, in order (modal; the others take ratio)", "ζ_k",
-        default=None)
+        default=None, fill="ratio")
     alpha: float = quantity("rate", "mass-proportional coefficient (rayleigh)", "α",
                             check="nonnegative", default=0.0)
     beta: float = quantity("time", "stiffness-proportional coefficient (rayleigh)", "β",
@@ -89,8 +89,3 @@ class Damping:
             if value >= 1:
                 raise DesignError(f"mode_ratios[{k}] = {value!r}: expected a modal damping "
                                   "ratio below 1")
-
-    def ratios(self, count: int) -> tuple[float, ...]:
-        """ζ of the lowest ``count`` modes: ``mode_ratios`` first, ``ratio`` after them."""
-        given = self.mode_ratios or ()
-        return tuple(given[:count]) + (self.ratio,) * max(0, count - len(given))

@@ -62,6 +62,9 @@ class Spec:
         ``"part"``.
     choices : tuple of str
         The allowed words of a choice.
+    fill : str
+        For a list of numbers: the field whose value each element past the list's end
+        stands for (``Damping.mode_ratios`` continues with ``ratio``); "" for none.
     """
 
     doc: str
@@ -70,6 +73,7 @@ class Spec:
     check: str | None = "positive"
     role: str = "quantity"
     choices: tuple[str, ...] = ()
+    fill: str = ""
 
 
 def quantity(kind: str, doc: str, symbol: str = "", *, check: str | None = "positive",
@@ -116,10 +120,11 @@ def text(doc: str, *, default: Any = dataclasses.MISSING) -> Any:
 
 
 def numbers(doc: str, symbol: str = "", *, check: str | None = "nonnegative",
-            default: Any = dataclasses.MISSING) -> Any:
-    """A list of dimensionless numbers (damping ratios of the lowest modes), as a tuple."""
-    return dataclasses.field(default=default,
-                             metadata={"spec": Spec(doc, None, symbol, check, "numbers")})
+            default: Any = dataclasses.MISSING, fill: str = "") -> Any:
+    """A list of dimensionless numbers (damping ratios of the lowest modes), as a tuple;
+    elements past its end stand at the value of the field ``fill`` (see :class:`Spec`)."""
+    return dataclasses.field(default=default, metadata={
+        "spec": Spec(doc, None, symbol, check, "numbers", fill=fill)})
 
 
 def part(doc: str, *, default: Any = dataclasses.MISSING) -> Any:

@@ -176,7 +176,7 @@ def field_at(design: Design, key: str) -> tuple[Any, Spec]:
 
 def _element(obj: Any, name: str, index: int, spec: Spec) -> tuple[float, Spec]:
     """Element ``index`` of the number list ``name`` of ``obj``, as a number field: past the
-    list's end, the value that stands for it (``Damping.ratios``)."""
+    list's end, the value that stands for it (:func:`_filled`)."""
     values = _filled(obj, name, index + 1)
     return values[index], dataclasses.replace(spec, role="number")
 
@@ -211,15 +211,14 @@ def _table_at(design: Design, path: str) -> Any:
 
 
 def _filled(obj: Any, name: str, count: int) -> tuple[float, ...]:
-    """The list ``name`` of ``obj`` with at least ``count`` elements: a damping's
-    ``mode_ratios`` continue with its ``ratio``."""
-    if hasattr(obj, "ratios") and name == "mode_ratios":
-        given = getattr(obj, name) or ()
-        return obj.ratios(max(count, len(given)))
+    """The number list ``name`` of ``obj`` with at least ``count`` elements: past its end,
+    the value of the field its spec names as ``fill`` (a damping's ``mode_ratios``
+    continue with its ``ratio``)."""
     values = tuple(getattr(obj, name) or ())
-    if count > len(values):
+    fill = specs(type(obj))[name].fill
+    if count > len(values) and not fill:
         raise DesignError(f"{name}[{count - 1}]: the list has {len(values)} element(s)")
-    return values
+    return values + (getattr(obj, fill),) * max(0, count - len(values)) if fill else values
 
 
 def with_values(design: Design, values: Mapping[str, float | int]) -> Design:
